@@ -1,0 +1,16 @@
+# Bevel-tip needle driven into the y-z plane, measured by its tip's x: thesis Chapter 3.
+name: needle_planar
+description: Needle tip stabilised to the y-z plane from tip-position measurements (thesis Ch. 3).
+group: SE3
+parameters:
+  kappa: 1/122    # 1/mm, needle curvature (1/kappa = 122 mm)
+  k: 0.05         # 1/mm, gain of the reduced controller
+time: insertion   # insertion length (mm) is time: v = 1, u = w/v in rad per mm (3.4)
+chart: zyx_fixed  # q = (x, y, z, alpha, beta, gamma), R = Rx(alpha) Ry(beta) Rz(gamma) (3.2)
+system:
+  inputs:
+    v: [0, 0, 1, kappa, 0, 0]     # insertion, mm/s (2.2)
+    w: [0, 0, 0, 0, 0, 1]         # shaft rotation, rad/s
+output: p[0]      # mm, the tip's distance from the y-z plane, measured by stereo imaging
+# zero when the tip is in the y-z plane and its circle lies in it (body x = world x)
+task: (1 - e1.T @ R.T @ e1) + 0.5 * (e1.T @ p)**2

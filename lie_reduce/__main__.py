@@ -1,0 +1,88 @@
+"""The ``lie-reduce`` command line: a thin layer that chains public stages and writes files.
+
+Every sub-command calls the public function of the same name in :mod:`lie_reduce`. Errors the
+tool raises on purpose become one line on stderr and exit code 2; only here, at the boundary.
+
+>>> from lie_reduce.__main__ import main
+>>> main(["check", "derivations/cart_line.yaml"])  # doctest: +SKIP
+0
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+
+import lie_reduce
+from lie_reduce.errors import LieReduceError
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 70
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lie-reduce",
+        description="Task-induced reduction and controller design for systems on Lie groups.")
+    parser.add_argument("--version", action="version",
+                        version=f"lie-reduce {lie_reduce.__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an internal error")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    check = commands.add_parser("check", help="parse and validate task specs, print a summary",
+                                description="Parse and validate each spec and print what was "
+                                            "read: group, inputs, parameters, the task.")
+    check.add_argument("specs", nargs="+", metavar="SPEC", help="task spec YAML files")
+    check.add_argument("--json", action="store_true", help="print one JSON document")
+    return parser
+
+
+def _cmd_check(args) -> int:
+    # read every spec before printing anything, so an error leaves no partial output
+    summaries = [lie_reduce.check(path) for path in args.specs]
+    if args.json:
+        docs = [s.to_dict() for s in summaries]
+        print(json.dumps(docs[0] if len(docs) == 1 else docs, indent=2))
+    else:
+        print("\n\n".join(s.text() for s in summaries))
+    return EXIT_OK
+
+
+COMMANDS = {"check": _cmd_check}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI with ``argv`` (without the program name); returns the exit code."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits on --help, --version and usage errors
+        return int(exc.code or 0)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return COMMANDS[args.command](args)
+    except LieReduceError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - last line of defence at the CLI boundary
+        if args.debug:
+            traceback.print_exc()
+        else:
+            first = str(exc).splitlines()[0] if str(exc) else ""
+            print(f"error: internal error {type(exc).__name__}: {first} (a bug in lie-reduce; "
+                  f"rerun with --debug for the traceback and report it)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def entrypoint() -> None:
+    """Console-script entry point."""
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entrypoint()

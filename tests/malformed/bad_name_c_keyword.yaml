@@ -1,0 +1,11 @@
+# expect: not a valid name
+# field: name
+name: while
+group: SE2
+parameters:
+  k: 1            # 1/s
+system:
+  drift: [1, 0, 0]
+  inputs:
+    w: [0, 0, 1]
+task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2

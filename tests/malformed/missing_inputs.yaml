@@ -1,0 +1,9 @@
+# expect: at least one input
+# field: system.inputs
+name: cart_line
+group: SE2
+parameters:
+  k: 1            # 1/s
+system:
+  drift: [1, 0, 0]
+task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2

@@ -1,0 +1,3 @@
+# expect: YAML mapping
+- name: x
+- group: SE2

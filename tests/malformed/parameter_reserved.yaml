@@ -1,0 +1,11 @@
+# expect: reserved
+# field: parameters.R
+name: cart_line
+group: SE2
+parameters:
+  R: 1
+system:
+  drift: [1, 0, 0]
+  inputs:
+    w: [0, 0, 1]
+task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2
