@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import traceback
+from pathlib import Path
 
 import lie_reduce
-from lie_reduce.errors import LieReduceError
+from lie_reduce.errors import LieReduceError, OutputError
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 70
 
@@ -34,6 +36,16 @@ def _parser() -> argparse.ArgumentParser:
                                             "read: group, inputs, parameters, the task.")
     check.add_argument("specs", nargs="+", metavar="SPEC", help="task spec YAML files")
     check.add_argument("--json", action="store_true", help="print one JSON document")
+    red = commands.add_parser(
+        "reduce", help="derive H, G/H, the reduced system and a certified controller",
+        description="Derive the task-invariant subgroup H, the base space G/H with projection "
+                    "and section, the reduced and reconstruction dynamics, the reduced task and "
+                    "a Lyapunov controller with its LaSalle argument (thesis Ch. 5).")
+    red.add_argument("spec", metavar="SPEC", help="task spec YAML file")
+    fmt = red.add_mutually_exclusive_group()
+    fmt.add_argument("--json", action="store_true", help="print one JSON document")
+    fmt.add_argument("--latex", action="store_true", help="print a LaTeX fragment")
+    red.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
     return parser
 
 
@@ -48,7 +60,35 @@ def _cmd_check(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"check": _cmd_check}
+def _cmd_reduce(args) -> int:
+    from lie_reduce.reduction.render import to_latex, to_text
+    reduction = lie_reduce.reduce(args.spec)
+    if args.json:
+        text = json.dumps(reduction.to_json(), indent=2)
+    elif args.latex:
+        text = to_latex(reduction)
+    else:
+        text = to_text(reduction)
+    _emit(text, args.output)
+    return EXIT_OK
+
+
+def _emit(text: str, path: str | None) -> None:
+    """Print, or write the file whole: to a temporary name first, then renamed."""
+    if path is None:
+        print(text)
+        return
+    target = Path(path)
+    tmp = target.with_name(f".{target.name}.tmp")
+    try:
+        tmp.write_text(text + "\n", encoding="utf-8")
+        os.replace(tmp, target)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise OutputError(f"{path}: cannot write: {exc.strerror}") from None
+
+
+COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -46,3 +46,7 @@ class SpecError(LieReduceError, ValueError):
 
 class GroupError(LieReduceError, ValueError):
     """A group operation got an argument of the wrong shape or an unknown group name."""
+
+
+class OutputError(LieReduceError, OSError):
+    """An output file could not be written (nothing is left half written)."""

@@ -33,7 +33,8 @@ import sympy as sp
 from lie_reduce._yaml import LocatedYaml, load_located
 from lie_reduce.charts import Chart, get_chart
 from lie_reduce.errors import GroupError, SpecError
-from lie_reduce.expressions import CONSTANTS, FUNCTIONS, Expression, parse_expression
+from lie_reduce.expressions import (CONSTANTS, FUNCTIONS, Expression, SympyAlgebra,
+                                    parse_expression)
 from lie_reduce.groups import MatrixLieGroup, get_group
 
 #: Top-level fields. Blocks that later stages read are accepted and kept as plain data.
@@ -59,6 +60,7 @@ class Parameter:
     name: str
     value: float
     unit: str | None = None
+    exact: Any = None          # the value as an exact sympy number (1/122, not 0.0081967...)
 
     @property
     def symbol(self) -> sp.Symbol:
@@ -101,9 +103,9 @@ class TaskSpec:
     def parameter_symbols(self) -> dict:
         return {name: p.symbol for name, p in self.parameters.items()}
 
-    def parameter_values(self) -> dict:
-        """sympy symbol -> number, for substituting the spec's values."""
-        return {p.symbol: p.value for p in self.parameters.values()}
+    def parameter_values(self, exact: bool = False) -> dict:
+        """sympy symbol -> the spec's value (a float, or the exact sympy number)."""
+        return {p.symbol: (p.exact if exact else p.value) for p in self.parameters.values()}
 
     def environment(self) -> dict:
         """Values of every name a group expression may use, in sympy."""
@@ -273,12 +275,12 @@ class _Reader:
         for name, number in value.items():
             where = ("parameters", name)
             self.check_identifier(name, where, taken, "parameter")
-            out[name] = Parameter(name, self.read_number(number, where),
-                                  self.doc.comment(*where))
+            exact = self.read_number(number, where)
+            out[name] = Parameter(name, float(exact), self.doc.comment(*where), exact)
         return out
 
-    def read_number(self, value, where) -> float:
-        """A number, or a constant expression of numbers such as ``1/122``."""
+    def read_number(self, value, where) -> sp.Expr:
+        """A number, or a constant expression of numbers such as ``1/122``, kept exact."""
         hint = f"(units go in a comment: '{where[-1]}: 0.0082  # 1/mm')"
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise self.error(f"expected a number, got {value!r} {hint}", *where)
@@ -296,7 +298,9 @@ class _Reader:
             raise self.error(f"expected a number, got {value!r} {hint}", *where) from None
         if not math.isfinite(number):
             raise self.error(f"{value!r} is not a finite number", *where)
-        return number
+        if isinstance(value, (int, float)):
+            return SympyAlgebra().number(value)
+        return value
 
     def check_identifier(self, name, where, taken, what) -> None:
         if not _IDENT.match(name) or keyword.iskeyword(name):

@@ -1,0 +1,154 @@
+"""The ``reduce`` stage: Proposition 5.2.1 of the thesis done by the machine, for any task.
+
+spec -> subgroup H -> base space B = G/H (projection, constraints, section) -> reduced fields
+and reconstruction -> reduced task and certified Lyapunov controller (-> chart system).
+Each step is a plain function in its own module; :func:`reduce` chains them and returns one
+immutable :class:`Reduction`.
+
+Example
+-------
+>>> import lie_reduce
+>>> red = lie_reduce.reduce("derivations/cart_line.yaml")
+>>> red.subgroup.description
+'translations along the world x axis'
+>>> red.controller.inputs["w"]
+k*r2 - r3
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from lie_reduce.check import as_spec
+from lie_reduce.errors import SpecError
+from lie_reduce.reduction.base_space import BaseSpace, base_space
+from lie_reduce.reduction.chart import ChartReduction, reduce_chart
+from lie_reduce.reduction.controller import Controller, NoController, design_controller
+from lie_reduce.reduction.dynamics import (NotInBase, ReducedSystem, express_in_base,
+                                           reduce_fields)
+from lie_reduce.reduction.section import (Reconstruction, Section, build_section,
+                                          reconstruction)
+from lie_reduce.reduction.subgroup import Subgroup, task_subgroup
+from lie_reduce.spec import TaskSpec
+
+__all__ = ["Reduction", "reduce"]
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """Everything ``reduce`` derived from a spec; every part proven where it says so."""
+
+    spec: TaskSpec
+    subgroup: Subgroup
+    base: BaseSpace
+    section: Section | None
+    reduced: ReducedSystem
+    reconstruction: Reconstruction | None
+    task_reduced: sp.Expr
+    controller: Controller | None
+    chart: ChartReduction | None
+    notes: tuple
+
+    def to_json(self) -> dict:
+        """The ``reduce --json`` document (expressions as sympy-parsable strings)."""
+        base = self.base.to_json()
+        base["section"] = self.section.to_json() if self.section else None
+        out = {"name": self.spec.name, "group": self.spec.group.name,
+               "subgroup": self.subgroup.to_json(), "base": base,
+               "reduced": self.reduced.to_json(),
+               "reconstruction": ({"basis": self.subgroup.to_json()["basis"],
+                                   **self.reconstruction.to_json()}
+                                  if self.reconstruction else None),
+               "task_reduced": str(self.task_reduced),
+               "controller": self.controller.to_json() if self.controller else None,
+               "notes": list(self.notes)}
+        if self.chart is not None:
+            out["chart"] = self.chart.to_json()
+        return out
+
+
+def reduce(spec) -> Reduction:
+    """Derive the task-induced reduction of a spec and a certified controller on B.
+
+    Parameters
+    ----------
+    spec : TaskSpec, path or YAML text
+
+    Returns
+    -------
+    Reduction
+
+    Raises
+    ------
+    SpecError
+        For a constant task, a projection from the spec that is not H-invariant or has the
+        wrong rank, a chart whose coordinates do not reduce.
+    """
+    spec = as_spec(spec)
+    group = spec.group
+    params = tuple(spec.parameter_symbols().values())
+    phi = spec.task_sympy()
+    notes = []
+    H = task_subgroup(phi, group)
+    if H.dim == group.tangent_dim:
+        raise SpecError(f"the task is constant: every element of {group.name} leaves it "
+                        f"unchanged, so there is nothing to control; make phi depend on R or p",
+                        file=spec.file, field="task")
+    if H.dim == 0:
+        notes.append(f"H is trivial: the task breaks every symmetry of {group.name}, so there "
+                     f"is no reduction; B is {group.name} itself in the coordinates below")
+    env = spec.environment()
+    projection = [e.to_sympy(env) for e in spec.projection] if spec.projection else None
+    try:
+        B = base_space(group, H, params, projection)
+    except SpecError as exc:
+        raise exc.located(file=spec.file) from None
+    drift, inputs = spec.effective_system()
+    reduced = reduce_fields(B, group, drift, inputs)
+    section = build_section(group, H, B)
+    if section is None:
+        notes.append("no closed-form section was found for these invariants; the reduced "
+                     "system and controller do not need one, the reconstruction does")
+    rec = reconstruction(group, H, B, section, reduced, drift, inputs) if section else None
+    phi_B = _reduced_task(phi, B, group, section)
+    gain, values = _gain_and_values(spec)
+    try:
+        controller = design_controller(B, reduced, phi_B, gain, values)
+    except NoController as exc:
+        controller = None
+        notes.append(f"no controller: {exc}")
+    chart = None
+    if spec.chart is not None:
+        try:
+            chart = reduce_chart(group, spec.chart, drift, inputs, B.projection, params)
+        except SpecError as exc:
+            raise exc.located(file=spec.file, field="chart") from None
+    return Reduction(spec, H, B, section, reduced, rec, phi_B, controller, chart, tuple(notes))
+
+
+def _reduced_task(phi, B: BaseSpace, group, section: Section | None):
+    """phi_B with phi = phi_B(pi(g)): fitted and proven, or phi(s(r)) from the section."""
+    try:
+        return express_in_base(phi, B, group)
+    except NotInBase:
+        if section is None:
+            raise SpecError("the task is not a polynomial in the base coordinates and no "
+                            "section was found to restrict it; give 'projection:'",
+                            field="task") from None
+    symbols, _g = group.symbolic_element("sympy")
+    n = group.space_dim
+    s = section.element
+    values = [s[i, j] for i in range(n) for j in range(n)]
+    if group.has_translation:
+        values += [s[i, n] for i in range(n)]
+    return B.simplify(phi.xreplace(dict(zip(symbols.values(), values))))
+
+
+def _gain_and_values(spec: TaskSpec):
+    """The gain symbol k (from the spec, default 1) and exact values of all parameters."""
+    values = spec.parameter_values(exact=True)
+    gain = sp.Symbol("k", real=True)
+    if "k" not in spec.parameters:
+        values[gain] = sp.Integer(1)
+    return gain, values

@@ -1,0 +1,197 @@
+"""Exact tools for the reduction: rational points of a group, exact linear algebra, zero tests.
+
+Why rational points: a rotation built from an integer quaternion is an exactly rational
+orthogonal matrix, so conditions "for all g in G" sampled at such points give exact linear
+systems whose null spaces are exact (no tolerance to tune when a task mixes radians and
+millimetres). Every result found this way is then *proven* with :func:`vanishes_on_group`,
+which substitutes a rational parametrisation of the whole group and expands.
+"""
+from __future__ import annotations
+
+import random
+from functools import lru_cache, reduce
+
+import sympy as sp
+from sympy.polys.matrices import DomainMatrix
+
+#: quaternion / half-angle parameters of the rational parametrisation of SO(n)
+_Q = sp.symbols("qa qb qc qd", real=True)
+_T = sp.Symbol("qt", real=True)
+
+
+def group_symbols(group) -> tuple:
+    """The group's sympy symbols (R11.., p1..) in order, and the element made of them."""
+    g, symbols = group.symbolic_element("sympy")
+    return tuple(symbols.values()), sp.ImmutableMatrix(g)
+
+
+def _rotation_from_quaternion(a, b, c, d):
+    n = a * a + b * b + c * c + d * d
+    return sp.Matrix([
+        [a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)],
+        [2 * (b * c + a * d), a * a - b * b + c * c - d * d, 2 * (c * d - a * b)],
+        [2 * (b * d - a * c), 2 * (c * d + a * b), a * a - b * b - c * c + d * d]]) / n
+
+
+def _rotation_2d(m, n):
+    q = m * m + n * n
+    c, s = (m * m - n * n) / q, 2 * m * n / q
+    return sp.Matrix([[c, -s], [s, c]])
+
+
+def rational_points(group, count: int, seed: int = 0) -> list:
+    """``count`` exact rational elements of ``group`` as dicts symbol -> Rational."""
+    rng = random.Random(seed)
+    symbols, _g = group_symbols(group)
+    n = group.space_dim
+    points = []
+    while len(points) < count:
+        if n == 3:
+            q = [rng.randint(-4, 4) for _ in range(4)]
+            if not any(q):
+                continue
+            R = _rotation_from_quaternion(*map(sp.Integer, q))
+        else:
+            m, k = rng.randint(-5, 5), rng.randint(-5, 5)
+            if m == 0 and k == 0:
+                continue
+            R = _rotation_2d(sp.Integer(m), sp.Integer(k))
+        values = list(R)
+        if group.has_translation:
+            values += [sp.Rational(rng.randint(-9, 9), rng.randint(1, 3)) for _ in range(n)]
+        points.append(dict(zip(symbols, values)))
+    return points
+
+
+@lru_cache(maxsize=None)
+def _parametrisation(group) -> dict:
+    """symbol -> expression covering a dense subset of G (so zero there means zero on G)."""
+    symbols, _g = group_symbols(group)
+    n = group.space_dim
+    # quaternions cover all of SO(3); the half-angle chart misses only the half turn of SO(2)
+    R = _rotation_from_quaternion(*_Q) if n == 3 else _rotation_2d(_T, sp.Integer(1))
+    values = list(R)
+    if group.has_translation:
+        values += list(symbols[n * n:])
+    return dict(zip(symbols, values))
+
+
+def vanishes_on_group(expr, group) -> bool | None:
+    """Whether ``expr`` (in the group symbols and parameters) is zero at every point of G.
+
+    True is a proof: the expression becomes a rational function of the parametrisation's
+    variables whose numerator expands to zero. False means a rational point where it is not
+    zero was found. None means the zero test was inconclusive (non-algebraic expressions).
+    """
+    expr = sp.sympify(expr)
+    if expr == 0:
+        return True
+    substituted = expr.xreplace(_parametrisation(group))
+    numerator = sp.numer(sp.together(substituted))
+    if sp.expand(numerator) == 0:
+        return True
+    for point in rational_points(group, 6, seed=99):
+        value = sp.simplify(expr.xreplace(point))
+        if value.is_number and value != 0:
+            return False
+        if not value.is_number and sp.expand(value) != 0:
+            return False
+    return None
+
+
+def _is_opaque(x) -> bool:
+    """A non-rational building block (sqrt(rho**2 - 1/kappa**2), sin(a), ...)."""
+    if isinstance(x, sp.Pow):
+        return not x.exp.is_Integer
+    return isinstance(x, sp.Function)
+
+
+def _domain_matrix(matrix):
+    """``(DomainMatrix over a field, back-substitution)`` for exact elimination.
+
+    Opaque parameter expressions such as ``sqrt(rho**2 - 1/kappa**2)`` are replaced by fresh
+    symbols, so the matrix lives in a rational function field, where sympy's fraction-free
+    elimination is fast, instead of the slow general expression domain. (Treating them as
+    independent can only make a kernel smaller, never admit a false vector; every result is
+    proven afterwards anyway.)
+    """
+    matrix = sp.Matrix(matrix)
+    opaque = set()
+    for entry in matrix:
+        opaque |= {x for x in sp.preorder_traversal(entry) if _is_opaque(x)}
+    replace = {x: sp.Dummy(f"a{i}") for i, x in enumerate(sorted(opaque, key=sp.default_sort_key))}
+    dm = DomainMatrix.from_Matrix(matrix.xreplace(replace) if replace else matrix)
+    back = {v: k for k, v in replace.items()}
+    return dm.to_field(), back
+
+
+def _back(matrix, back):
+    return matrix.xreplace(back) if back else matrix
+
+
+def nullspace(matrix: sp.Matrix) -> list:
+    """Exact null space basis (list of column vectors), normalised.
+
+    Uses sympy's DomainMatrix, which picks an exact domain (QQ, QQ(params), ...) and runs
+    fraction-free elimination: much faster than ``Matrix.nullspace`` on sampled systems.
+    """
+    if matrix.rows == 0:
+        return [sp.eye(matrix.cols)[:, j] for j in range(matrix.cols)]
+    dm, back = _domain_matrix(matrix)
+    ns = _back(dm.nullspace().to_Matrix(), back)
+    return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
+
+
+def rank(matrix: sp.Matrix) -> int:
+    """Exact rank."""
+    if matrix.rows == 0 or matrix.cols == 0:
+        return 0
+    return _domain_matrix(matrix)[0].rank()
+
+
+def row_basis(vectors: list) -> list:
+    """A sparse basis of the span of ``vectors``: the nonzero rows of the RREF."""
+    if not vectors:
+        return []
+    dm, back = _domain_matrix(sp.Matrix.hstack(*vectors).T)
+    rref, pivots = dm.rref()
+    rref = _back(rref.to_Matrix(), back)
+    return [normalise_vector(rref[i, :].T) for i in range(len(pivots))]
+
+
+def normalise_vector(v) -> sp.Matrix:
+    """Clear denominators and make the first nonzero entry positive: a canonical form."""
+    v = sp.Matrix([sp.cancel(x) for x in v])
+    nonzero = [x for x in v if x != 0]
+    if not nonzero:
+        return v
+    if all(x.is_Rational for x in nonzero):
+        v = v * reduce(sp.ilcm, [x.q for x in nonzero], 1)
+        v = v / reduce(sp.igcd, [int(x) for x in v if x != 0])
+    else:
+        v = sp.Matrix([sp.cancel(x / nonzero[0]) for x in v])
+    if next(x for x in v if x != 0).could_extract_minus_sign():
+        v = -v
+    return v
+
+
+def solve_linear(matrix: sp.Matrix, rhs: sp.Matrix):
+    """A particular exact solution x of ``matrix x = rhs`` (free variables zero), or None."""
+    dm, back = _domain_matrix(sp.Matrix.hstack(matrix, rhs))
+    rref, pivots = dm.rref()
+    rref = _back(rref.to_Matrix(), back)
+    if matrix.cols in pivots:
+        return None  # inconsistent
+    x = sp.zeros(matrix.cols, 1)
+    for row, col in enumerate(pivots):
+        x[col] = sp.cancel(rref[row, matrix.cols])
+    return x
+
+
+def monomials(variables, degree: int, include_constant: bool = True) -> list:
+    """All monomials of total degree <= ``degree``, lowest degree first."""
+    out = []
+    for d in range(0 if include_constant else 1, degree + 1):
+        out.extend(sorted(sp.itermonomials(variables, d, d),
+                          key=lambda m: sp.Poly(m, *variables).monoms()[0], reverse=True))
+    return out

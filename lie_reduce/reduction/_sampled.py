@@ -1,0 +1,69 @@
+"""Functions on G compared through their values at exact rational points.
+
+Two polynomials in the entries of g can differ as polynomials yet be the same function on G
+(R11 and R22 on SE(2)). Independence, membership and relations "on G" are therefore decided
+from values at many rational points of G. Decisions (which invariants to keep) use generic
+rational values for the parameters too, so they are plain exact rational linear algebra;
+results that are reported (constraints, reduced fields) keep the parameters symbolic.
+"""
+from __future__ import annotations
+
+import itertools
+import random
+from dataclasses import dataclass
+
+import sympy as sp
+
+from lie_reduce.reduction._exact import rank, rational_points
+
+
+@dataclass(frozen=True)
+class SamplePoints:
+    """Rational points of G and generic rational parameter values, reused by every test."""
+
+    points: tuple          # dicts symbol -> Rational (group entries and parameters)
+
+    @classmethod
+    def make(cls, group, parameters, count: int, seed: int = 1) -> "SamplePoints":
+        rng = random.Random(seed + 7)
+        out = []
+        for point in rational_points(group, count, seed=seed):
+            # generic parameter values: avoid small integers that could hit special cases
+            values = {s: sp.Rational(rng.randint(101, 997), rng.randint(37, 211))
+                      for s in parameters}
+            out.append({**point, **values})
+        return cls(tuple(out))
+
+    def values(self, expr) -> list:
+        """Exact values of ``expr`` at every point (rationals, or numbers with radicals)."""
+        expr = sp.sympify(expr)
+        return [expr.xreplace(pt) for pt in self.points]
+
+
+def independent_subset(candidates: list, basis_values: list, samples: SamplePoints) -> list:
+    """Indices of candidates, taken in order, whose values extend the span of basis_values."""
+    current = [list(v) for v in basis_values]
+    chosen = []
+    r = rank(sp.Matrix(current).T) if current else 0
+    for i, expr in enumerate(candidates):
+        trial = current + [samples.values(expr)]
+        new_rank = rank(sp.Matrix(trial).T)
+        if new_rank > r:
+            current, r = trial, new_rank
+            chosen.append(i)
+    return chosen
+
+
+def monomial_products(exprs: list, degree: int) -> list:
+    """All products of at most ``degree`` factors from ``exprs`` (without the empty one)."""
+    out = []
+    for d in range(1, degree + 1):
+        for combo in itertools.combinations_with_replacement(range(len(exprs)), d):
+            out.append(sp.Mul(*[exprs[i] for i in combo]))
+    return out
+
+
+def in_span(expr, others: list, samples: SamplePoints) -> bool:
+    """Whether expr equals a combination of ``others`` (and a constant) at every sample."""
+    base = [[sp.Integer(1)] * len(samples.points)] + [samples.values(o) for o in others]
+    return not independent_subset([expr], base, samples)

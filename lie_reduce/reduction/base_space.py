@@ -1,0 +1,205 @@
+"""The base space B = G/H: a projection r = pi(g) made of H-invariant functions, and its relations.
+
+The invariants are found among polynomials in the entries of g = (R, p). The derivative along a
+right-invariant field eta^ g maps polynomials of degree <= d to themselves, so the polynomials
+that every eta in the algebra of H annihilates form the null space of a finite exact linear
+map on monomial coefficients. We keep every invariant of the lowest degree that has any (modulo
+functions that are constant on G), go up in degree until the invariants have rank dim B, and
+then drop an invariant only when it is a polynomial in the others (|p|^2 = |R^T p|^2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from lie_reduce.errors import SpecError
+from lie_reduce.reduction._exact import group_symbols, nullspace, rank
+from lie_reduce.reduction._sampled import (SamplePoints, in_span, independent_subset,
+                                           monomial_products)
+from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
+
+MAX_DEGREE = 3
+
+
+@dataclass(frozen=True)
+class BaseSpace:
+    """r = pi(g) in coordinates r1..rm with ``constraints`` (each = 0) cutting out B."""
+
+    dim: int
+    coordinates: tuple          # sympy symbols r1..rm
+    projection: tuple           # sympy expressions in the group symbols
+    constraints: tuple          # sympy expressions in r, zero on B
+    source: str                 # "derived" or "spec"
+    degree: int                 # highest polynomial degree of the projection
+
+    def normal_form(self, expr, reverse: bool = False):
+        """A polynomial's normal form modulo the constraints (zero iff it vanishes on B).
+
+        ``reverse`` orders the coordinates the other way, which eliminates the last ones
+        first; simplification tries both and keeps the shorter result.
+        """
+        expr = sp.expand(expr)
+        if expr == 0 or not self.constraints:
+            return expr
+        gens = self.coordinates[::-1] if reverse else self.coordinates
+        basis = sp.groebner(list(self.constraints), *gens, order="grevlex")
+        return sp.expand(sp.reduced(expr, list(basis.exprs), *gens)[1])
+
+    def vanishes(self, expr) -> bool:
+        """Whether a rational function of r is zero on B (its numerator reduces to 0)."""
+        return self.normal_form(sp.numer(sp.together(expr))) == 0
+
+    def simplify(self, expr):
+        """A short form of a rational function of r that is equal to it on B."""
+        num, den = sp.fraction(sp.together(sp.sympify(expr)))
+        best = None
+        for reverse in ((False, True) if self.constraints else (False,)):
+            out = sp.cancel(self.normal_form(num, reverse) / self.normal_form(den, reverse))
+            factored = sp.factor(out)
+            out = factored if sp.count_ops(factored) < sp.count_ops(out) else out
+            if best is None or sp.count_ops(out) < sp.count_ops(best):
+                best = out
+        return best
+
+    def to_json(self) -> dict:
+        return {"dim": self.dim, "coordinates": [str(c) for c in self.coordinates],
+                "projection": [str(e) for e in self.projection],
+                "constraints": [str(c) for c in self.constraints], "source": self.source}
+
+
+def coordinates(m: int) -> tuple:
+    return tuple(sp.Symbol(f"r{i + 1}", real=True) for i in range(m))
+
+
+def jacobian_rank(exprs, group, samples: SamplePoints) -> int:
+    """Rank of d pi along G at a generic sample: the dimension of the image of pi."""
+    units = [sp.eye(group.tangent_dim)[:, k] for k in range(group.tangent_dim)]
+    point = samples.points[0]
+    rows = [[left_derivative(e, group, u).xreplace(point) for u in units] for e in exprs]
+    return rank(sp.Matrix(rows)) if rows else 0
+
+
+def _formal_invariants(group, subgroup: Subgroup, degree: int) -> list:
+    """Polynomials of degree <= ``degree`` (no constant term) annihilated by every eta^ g."""
+    symbols, _g = group_symbols(group)
+    monos = [m for d in range(1, degree + 1)
+             for m in sorted(sp.itermonomials(symbols, d, d), key=sp.default_sort_key)]
+    columns = []
+    for m in monos:
+        images = [sp.Poly(right_derivative(m, group, eta), *symbols) for eta in subgroup.basis]
+        columns.append(images)
+    # rows: (generator, output monomial); entries: coefficients of the image polynomials
+    keys = sorted({(k, mono) for col in columns for k, img in enumerate(col)
+                   for mono in img.as_dict()}, key=str)
+    index = {key: i for i, key in enumerate(keys)}
+    M = sp.zeros(len(keys), len(monos))
+    for j, col in enumerate(columns):
+        for k, img in enumerate(col):
+            for mono, coeff in img.as_dict().items():
+                M[index[(k, mono)], j] = coeff
+    if not keys:
+        return list(monos)
+    return [sp.expand(sum(c * m for c, m in zip(v, monos))) for v in nullspace(M)]
+
+
+def _complexity(expr) -> tuple:
+    return (sp.Poly(expr, *sorted(expr.free_symbols, key=str)).total_degree(),
+            len(sp.Add.make_args(expr)), sp.default_sort_key(expr))
+
+
+def derive_projection(group, subgroup: Subgroup, parameters) -> tuple:
+    """The invariants that make up pi, and the highest degree used."""
+    target = group.tangent_dim - subgroup.dim
+    symbols = group_symbols(group)[0]
+    chosen: list = []
+    for degree in range(1, MAX_DEGREE + 1):
+        formal = sorted(_formal_invariants(group, subgroup, degree), key=_complexity)
+        # what the invariants kept so far already generate at this degree is not new
+        generated = [e for e in monomial_products(chosen, degree)
+                     if sp.Poly(e, *symbols).total_degree() <= degree]
+        # more points than functions compared, so equal values mean equal functions on G
+        samples = SamplePoints.make(group, parameters, len(formal) + len(generated) + 24)
+        ones = [sp.Integer(1)] * len(samples.points)
+        base = [ones] + [samples.values(e) for e in generated]
+        new = independent_subset(formal, base, samples)
+        chosen += [formal[i] for i in new]
+        if jacobian_rank(chosen, group, samples) >= target:
+            return _prune(chosen, target, group, parameters), degree
+    raise SpecError(f"found no polynomial invariants of degree <= {MAX_DEGREE} that separate "
+                    f"the orbits of H ({subgroup.description}); give 'projection:' in the spec",
+                    field="task")
+
+
+def _prune(invariants: list, target: int, group, parameters) -> list:
+    """Drop invariants that are polynomials (degree <= 2) in the others, most complex first."""
+    kept = list(invariants)
+    for expr in sorted(invariants, key=_complexity, reverse=True):
+        others = [e for e in kept if e is not expr]
+        if len(others) < target:
+            continue
+        products = monomial_products(others, 2)
+        samples = SamplePoints.make(group, parameters, len(products) + 24)
+        if in_span(expr, products, samples) \
+                and jacobian_rank(others, group, samples) >= target:
+            kept = others
+    return kept
+
+
+def find_constraints(projection, coords, parameters, group, degree: int = 2) -> tuple:
+    """Polynomial relations of degree <= ``degree`` among r = pi(g) that hold on all of G."""
+    monos = [sp.Integer(1)] + monomial_products(list(coords), degree)
+    samples = SamplePoints.make(group, (), len(monos) + 8, seed=3)
+    subs = [dict(zip(coords, [e.xreplace(pt) for e in projection])) for pt in samples.points]
+    M = sp.Matrix([[mono.xreplace(s) for mono in monos] for s in subs])
+    relations = [sp.expand(sum(c * mono for c, mono in zip(v, monos))) for v in nullspace(M)]
+    # leading term positive: r1**2 + r2**2 - 1 rather than its negative
+    return tuple(-e if sp.Poly(e, *coords).LC().could_extract_minus_sign() else e
+                 for e in relations)
+
+
+def base_space(group, subgroup: Subgroup, parameters=(), projection=None) -> BaseSpace:
+    """Derive (or check a given) projection pi: G -> G/H with its coordinates and constraints.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from lie_reduce.groups import SE2
+    >>> from lie_reduce.reduction.subgroup import task_subgroup
+    >>> R11, p2 = sp.symbols("R11 p2", real=True)
+    >>> H = task_subgroup(1 - R11 + p2**2 / 2, SE2)
+    >>> B = base_space(SE2, H)
+    >>> B.projection, B.constraints
+    ((R11, R12, p2), (r1**2 + r2**2 - 1,))
+    """
+    target = group.tangent_dim - subgroup.dim
+    symbols, _g = group_symbols(group)
+    if projection is None:
+        exprs, degree = derive_projection(group, subgroup, parameters)
+        source = "derived"
+    else:
+        exprs = [sp.expand(e) for e in projection]
+        check_projection(exprs, group, subgroup, SamplePoints.make(group, parameters, 4), target)
+        degree = max(sp.Poly(e, *symbols).total_degree() if e.is_polynomial(*symbols) else 0
+                     for e in exprs)
+        source = "spec"
+    coords = coordinates(len(exprs))
+    constraints = find_constraints(exprs, coords, parameters, group)
+    return BaseSpace(target, coords, tuple(exprs), constraints, source, degree)
+
+
+def check_projection(exprs, group, subgroup, samples, target) -> None:
+    """A projection from the spec must be H-invariant and have rank dim G - dim H."""
+    from lie_reduce.reduction._exact import vanishes_on_group
+    for j, e in enumerate(exprs):
+        for eta in subgroup.basis:
+            if vanishes_on_group(right_derivative(e, group, eta), group) is False:
+                raise SpecError(f"projection[{j}] = {e} is not invariant under H: it changes "
+                                f"along the twist {list(eta)} of H ({subgroup.description}); "
+                                f"use functions that H leaves unchanged", field="projection")
+    got = jacobian_rank(exprs, group, samples)
+    if got != target:
+        raise SpecError(f"projection has rank {got} but dim G/H = {target}: it "
+                        f"{'misses directions of' if got < target else 'is not constant on'} "
+                        f"the orbits of H; give {target} independent invariants",
+                        field="projection")

@@ -1,0 +1,169 @@
+"""A section s: B -> G with pi(s(r)) = r, and the reconstruction equation (5.4) for the fiber.
+
+The section is built from the structure of the invariants, for any task, not per example:
+the rotation part R(r) from the invariants that depend on R alone (none: R = I; all entries:
+R read off linearly; a direction R^T a fixed by rotations about a: the half turn about the
+bisector of a and R^T a, as in 5.4.1, which is singular only at R^T a = -a), then the
+translation p(r) from the invariants affine in p, by the least-norm solution. The result is
+proven: pi(s(r)) = r and R^T R = I hold modulo the constraints of B.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from lie_reduce.reduction._exact import group_symbols
+from lie_reduce.reduction.base_space import BaseSpace
+from lie_reduce.reduction.dynamics import ReducedSystem
+from lie_reduce.reduction.subgroup import Subgroup
+
+
+@dataclass(frozen=True)
+class Section:
+    """s(r) as a matrix in r, where it is defined, and how it was checked."""
+
+    element: sp.ImmutableMatrix
+    singular: tuple             # expressions in r whose zeros the section excludes
+    verified: bool
+
+    @property
+    def is_global(self) -> bool:
+        return not self.singular
+
+    def to_json(self) -> dict:
+        return {"element": [[str(x) for x in row] for row in self.element.tolist()],
+                "global": self.is_global, "excludes": [f"{e} = 0" for e in self.singular],
+                "verified": self.verified}
+
+
+def _rotation_part(group, subgroup, base, R_syms):
+    """R(r) from the invariants that involve R alone, or None when no rule applies."""
+    n = group.space_dim
+    t = n if group.has_translation else 0
+    entries = list(R_syms)
+    rows, values = [], []
+    for expr, r in zip(base.projection, base.coordinates):
+        if expr.free_symbols <= set(entries):
+            if sp.Poly(expr, *entries).total_degree() > 1:
+                return None
+            rows.append([expr.coeff(e) for e in entries])
+            values.append(r)
+    if not rows:
+        return sp.eye(n)
+    A, rv = sp.Matrix(rows), sp.Matrix(values)
+    if n == 2:
+        c, s = sp.symbols("c s")
+        R = sp.Matrix([[c, -s], [s, c]])
+        M = sp.Matrix([[sum(A[i, k] * sp.diff(R[k // 2, k % 2], v) for k in range(4))
+                        for v in (c, s)] for i in range(A.rows)])
+        if M.rank() < 2:
+            return None
+        cs = (M.T * M).inv() * M.T * rv
+        return R.subs({c: cs[0], s: cs[1]})
+    if A.rank() == 9:                       # no rotational symmetry: R is read off
+        vec = (A.T * A).inv() * A.T * rv
+        return sp.Matrix(3, 3, list(vec))
+    axes = [sp.Matrix(b[t:, 0]) for b in subgroup.basis if any(x != 0 for x in b[t:, 0])]
+    if len({tuple(sp.Matrix(a) / a.norm()) for a in axes}) != 1:
+        return None
+    a = axes[0] / axes[0].norm()
+    # each invariant is a^T R b_j = b_j . u with u = R^T a; recover b_j from the coefficients
+    C = sp.Matrix([[sum(A[i, 3 * k + j] * a[k] for k in range(3)) for j in range(3)]
+                   for i in range(A.rows)])
+    if C.rank() < 3:
+        return None
+    u = (C.T * C).inv() * C.T * rv
+    w = a + u
+    # the half turn about the bisector of a and u maps u to a: R u = a, so R^T a = u
+    return sp.simplify(w * w.T / (1 + (a.T * u)[0])) - sp.eye(3)
+
+
+def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
+    """A section of pi, proven, or None when the invariants fit no rule here."""
+    symbols, g = group_symbols(group)
+    n = group.space_dim
+    R_syms = symbols[:n * n]
+    R = _rotation_part(group, subgroup, base, R_syms)
+    if R is None:
+        return None
+    p = sp.zeros(n, 1)
+    if group.has_translation:
+        p_syms = symbols[n * n:]
+        sub_R = dict(zip(R_syms, list(R)))
+        rows, rhs = [], []
+        for expr, r in zip(base.projection, base.coordinates):
+            if expr.free_symbols.isdisjoint(p_syms):
+                continue
+            if sp.Poly(expr, *p_syms).total_degree() > 1:
+                return None
+            lin = [expr.coeff(q) for q in p_syms]
+            const = sp.sympify(expr.xreplace({q: 0 for q in p_syms}))
+            rows.append([sp.expand(x.xreplace(sub_R)) for x in lin])
+            rhs.append(r - const.xreplace(sub_R))
+        if rows:
+            A = sp.Matrix(rows)
+            gram = sp.simplify(A * A.T)
+            if gram.det() == 0:
+                return None
+            p = sp.simplify(A.T * gram.inv() * sp.Matrix(rhs))
+    element = sp.ImmutableMatrix(group.from_rotation_translation(R, p) if group.has_translation
+                                 else R)
+    singular = sorted({f for e in element for f in sp.factor_list(sp.denom(sp.together(e)))[1]
+                       for f in [f[0]] if f.free_symbols}, key=sp.default_sort_key)
+    verified = _verify(element, group, base)
+    return Section(element, tuple(singular), verified)
+
+
+def _verify(element, group, base) -> bool:
+    symbols, _g = group_symbols(group)
+    n = group.space_dim
+    values = dict(zip(symbols, [element[i, j] for i in range(n) for j in range(n)]
+                      + ([element[i, n] for i in range(n)] if group.has_translation else [])))
+    ok = all(base.vanishes(e.xreplace(values) - r)
+             for e, r in zip(base.projection, base.coordinates))
+    R = sp.Matrix(element[:n, :n])
+    return ok and all(base.vanishes(x) for x in R.T * R - sp.eye(n))
+
+
+@dataclass(frozen=True)
+class Reconstruction:
+    """h^-1 dh/dt = sum_l c_l(r, u) eta_l over the basis eta_l of the algebra of H (5.4)."""
+
+    drift: tuple                # coefficients on the H basis, expressions in r
+    inputs: dict                # input name -> coefficients
+    verified: bool              # the twist lies in the algebra of H (modulo the constraints)
+
+    def to_json(self) -> dict:
+        return {"equation": "h^-1 dh/dt = sum_l c_l eta_l, with c = drift + sum_i inputs_i u_i",
+                "drift": [str(e) for e in self.drift],
+                "inputs": {n: [str(e) for e in c] for n, c in self.inputs.items()},
+                "verified": self.verified}
+
+
+def reconstruction(group, subgroup: Subgroup, base: BaseSpace, section: Section,
+                   reduced: ReducedSystem, drift, inputs: dict) -> Reconstruction:
+    """The fiber equation (5.4): Ad_s(xi - s^-1 Ts . dr/dt), split by input, on H's basis."""
+    s = sp.Matrix(section.element)
+    s_inv = sp.Matrix(group.inverse(s))
+    Ad = sp.Matrix(group.adjoint(s))
+    H = sp.Matrix.hstack(*subgroup.basis) if subgroup.basis else sp.zeros(group.tangent_dim, 0)
+    left_inverse = (H.T * H).inv() * H.T if subgroup.basis else None
+    ok = True
+
+    def fiber(twist, field):
+        nonlocal ok
+        s_dot = sum((sp.diff(s, r) * f for r, f in zip(base.coordinates, field)),
+                    sp.zeros(*s.shape))
+        body = sp.Matrix(group.vee(s_inv * s_dot))
+        eta = Ad * (sp.Matrix(twist) - body)
+        if left_inverse is None:
+            return ()
+        coeffs = left_inverse * eta
+        residual = eta - H * coeffs
+        ok = ok and all(base.vanishes(x) for x in residual)
+        return tuple(base.simplify(c) for c in coeffs)
+
+    d = fiber(drift, reduced.drift)
+    ins = {name: fiber(t, reduced.inputs[name]) for name, t in inputs.items()}
+    return Reconstruction(d, ins, ok)

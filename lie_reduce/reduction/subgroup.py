@@ -1,0 +1,169 @@
+"""The task-invariant subgroup H = {h : phi(h g) = phi(g) for all g} of (5.2), via its algebra.
+
+A twist eta is in the Lie algebra of H exactly when the right-invariant field g -> eta^ g
+annihilates phi everywhere: sum_k eta_k c_k(g) = 0 for all g, where c_k(g) is the derivative of
+phi along E_k g. Sampling that linear condition at exact rational points of G gives an exact
+linear system; its null space is the candidate algebra, which is then proven by showing that
+sum_k eta_k c_k vanishes on all of G (not only at the samples).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from lie_reduce.reduction._exact import (group_symbols, nullspace, rational_points, row_basis,
+                                         vanishes_on_group)
+
+
+@dataclass(frozen=True)
+class Subgroup:
+    """The algebra of H: a basis of twists, how it was verified, and a description."""
+
+    dim: int
+    basis: tuple            # of sympy column twists, exact
+    description: str
+    verified: str           # "symbolic" or "numeric"
+
+    def to_json(self) -> dict:
+        return {"dim": self.dim, "basis": [[str(x) for x in b] for b in self.basis],
+                "description": self.description, "verified": self.verified}
+
+
+def right_derivative(expr, group, twist) -> sp.Expr:
+    """d/dt expr(exp(t twist^) g) at t = 0, as an expression in the group symbols.
+
+    The right-invariant field is eta^ g; only the top rows of g carry symbols.
+    """
+    symbols, g = group_symbols(group)
+    field = sp.Matrix(group.hat(sp.Matrix(twist))) * g
+    n = group.space_dim
+    velocity = [field[i, j] for i in range(n) for j in range(n)]
+    if group.has_translation:
+        velocity += [field[i, n] for i in range(n)]
+    return sum((sp.diff(expr, s) * v for s, v in zip(symbols, velocity) if v != 0),
+               sp.Integer(0))
+
+
+def left_derivative(expr, group, twist) -> sp.Expr:
+    """d/dt expr(g exp(t twist^)) at t = 0: the derivative along the left-invariant field."""
+    symbols, g = group_symbols(group)
+    field = g * sp.Matrix(group.hat(sp.Matrix(twist)))
+    n = group.space_dim
+    velocity = [field[i, j] for i in range(n) for j in range(n)]
+    if group.has_translation:
+        velocity += [field[i, n] for i in range(n)]
+    return sum((sp.diff(expr, s) * v for s, v in zip(symbols, velocity) if v != 0),
+               sp.Integer(0))
+
+
+def task_subgroup(phi, group, samples: int = 0) -> Subgroup:
+    """Derive the algebra of the subgroup of G that leaves ``phi`` invariant.
+
+    Parameters
+    ----------
+    phi : sympy.Expr
+        The task functional in the group symbols (R11.., p1..) and parameters.
+    group : MatrixLieGroup subclass
+    samples : int
+        Rational points to sample the condition at (default 3 dim G + 6).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from lie_reduce.groups import SE2
+    >>> R11, p2 = sp.symbols("R11 p2", real=True)
+    >>> H = task_subgroup(1 - R11 + p2**2 / 2, SE2)
+    >>> H.dim, list(H.basis[0]), H.description
+    (1, [1, 0, 0], 'translations along the world x axis')
+    """
+    n_dim = group.tangent_dim
+    units = [sp.eye(n_dim)[:, k] for k in range(n_dim)]
+    c = [sp.expand(right_derivative(phi, group, e)) for e in units]
+    count = samples or 3 * n_dim + 6
+    for attempt in range(3):
+        points = rational_points(group, count, seed=attempt)
+        rows = [[sp.nsimplify(ck.xreplace(pt)) if ck.free_symbols else ck for ck in c]
+                for pt in points]
+        candidates = row_basis(nullspace(sp.Matrix(rows)))
+        checks = [vanishes_on_group(sum(e * ck for e, ck in zip(eta, c)), group)
+                  for eta in candidates]
+        if all(ch is not False for ch in checks):
+            verified = "symbolic" if all(checks) else "numeric"
+            basis = tuple(sp.ImmutableMatrix(b) for b in candidates)
+            return Subgroup(len(basis), basis, describe(basis, group), verified)
+        count *= 2  # an unlucky sample set admitted a false direction: sample more
+    raise RuntimeError("the invariance condition could not be solved consistently")
+
+
+# ----------------------------------------------------------------------------- description
+_AXES = {(1, 0, 0): "x", (0, 1, 0): "y", (0, 0, 1): "z", (1, 0): "x", (0, 1): "y"}
+_PLANES = {frozenset("xy"): "x-y", frozenset("yz"): "y-z", frozenset("xz"): "x-z"}
+
+
+def _direction_text(vectors) -> str:
+    """Words for the span of some 2- or 3-vectors: 'the world x axis', 'the y-z plane'."""
+    size = len(vectors[0])
+    span = row_basis([sp.Matrix(v) for v in vectors])
+    if len(span) == size:
+        return "all"
+    names = [_AXES.get(tuple(int(x) if x.is_Integer else None for x in v)) for v in span]
+    if len(span) == 1:
+        return f"the world {names[0]} axis" if names[0] else \
+            f"the direction ({', '.join(str(x) for x in span[0])})"
+    if all(names):
+        return f"the {_PLANES[frozenset(names)]} plane"
+    return "a plane spanned by " + " and ".join(f"({', '.join(map(str, v))})" for v in span)
+
+
+def describe(basis, group) -> str:
+    """A plain description of the subgroup generated by ``basis``."""
+    if not basis:
+        return "trivial: the task breaks every symmetry (no reduction)"
+    n = group.space_dim
+    t = n if group.has_translation else 0
+    pure_rot = [b for b in basis if not t or all(x == 0 for x in b[:t])]
+    pure_trans = [b for b in basis if t and all(x == 0 for x in b[t:])]
+    if t and len(pure_rot) + len(pure_trans) != len(basis):
+        return _describe_coupled(basis, group)
+    parts = []
+    if pure_rot:
+        rot_vectors = [b[t:, 0] for b in pure_rot]
+        if n == 2:
+            parts.append("rotations about the origin")
+        else:
+            where = _direction_text(rot_vectors)
+            parts.append("all rotations about the origin" if where == "all"
+                         else f"rotations about {where}")
+    if pure_trans:
+        where = _direction_text([b[:t, 0] for b in pure_trans])
+        if where == "all":
+            parts.append("all translations")
+        elif "plane" in where:
+            parts.append(f"translations in {where}")
+        else:
+            parts.append(f"translations along {where}")
+    return " and ".join(parts)
+
+
+def _describe_coupled(basis, group) -> str:
+    """Generators mixing rotation and translation: rotations about offset axes, screws."""
+    n = group.space_dim
+    words = []
+    for b in basis:
+        v, w = sp.Matrix(b[:n, 0]), sp.Matrix(b[n:, 0])
+        if all(x == 0 for x in w):
+            words.append(f"translation along ({', '.join(map(str, v))})")
+            continue
+        if n == 2:
+            # v = -w J q for a rotation about the point q
+            q = sp.Matrix([v[1], -v[0]]) / w[0]
+            words.append(f"rotation about the point ({', '.join(map(str, q))})")
+            continue
+        w2 = (w.T * w)[0]
+        point = sp.simplify(w.cross(v) / w2)
+        pitch = sp.simplify((w.T * v)[0] / w2)
+        axis = f"the axis along ({', '.join(map(str, w))}) through ({', '.join(map(str, point))})"
+        words.append(f"rotation about {axis}" if pitch == 0 else
+                     f"screw motion of pitch {pitch} about {axis}")
+    return "generated by " + "; ".join(words)
