@@ -25,6 +25,7 @@ from lie_reduce.errors import SpecError
 from lie_reduce.reduction.base_space import BaseSpace, base_space
 from lie_reduce.reduction.chart import ChartReduction, reduce_chart
 from lie_reduce.reduction.controller import Controller, NoController, design_controller
+from lie_reduce.reduction.linearizing import linearizing_controller
 from lie_reduce.reduction.dynamics import (NotInBase, ReducedSystem, express_in_base,
                                            reduce_fields)
 from lie_reduce.reduction.section import (Reconstruction, Section, build_section,
@@ -113,11 +114,7 @@ def reduce(spec) -> Reduction:
     rec = reconstruction(group, H, B, section, reduced, drift, inputs) if section else None
     phi_B = _reduced_task(phi, B, group, section)
     gain, values = _gain_and_values(spec)
-    try:
-        controller = design_controller(B, reduced, phi_B, gain, values)
-    except NoController as exc:
-        controller = None
-        notes.append(f"no controller: {exc}")
+    controller = _controller(spec, B, reduced, phi_B, gain, values, group, notes)
     chart = None
     if spec.chart is not None:
         try:
@@ -125,6 +122,29 @@ def reduce(spec) -> Reduction:
         except SpecError as exc:
             raise exc.located(file=spec.file, field="chart") from None
     return Reduction(spec, H, B, section, reduced, rec, phi_B, controller, chart, tuple(notes))
+
+
+def _controller(spec, B, reduced, phi_B, gain, values, group, notes):
+    """Damping on phi_B where it applies; else feedback linearisation of the output."""
+    try:
+        return design_controller(B, reduced, phi_B, gain, values)
+    except NoController as exc:
+        reason = str(exc)
+    if spec.output and len(spec.output) == 1:
+        try:
+            output = express_in_base(spec.output[0].to_sympy(spec.environment()), B, group)
+            controller = linearizing_controller(B, reduced, output, gain, values)
+        except NotInBase:
+            notes.append(f"no controller: {reason}; the output is not a function on B")
+            return None
+        except NoController as exc:
+            notes.append(f"no controller: {reason}; and {exc}")
+            return None
+        notes.append(f"damping on phi_B does not apply ({reason}); the controller linearises "
+                     f"the output instead")
+        return controller
+    notes.append(f"no controller: {reason}")
+    return None
 
 
 def _reduced_task(phi, B: BaseSpace, group, section: Section | None):

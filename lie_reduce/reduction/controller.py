@@ -47,14 +47,17 @@ class Controller:
     invariant_set: tuple         # polynomials cutting out the largest invariant set in E
     equilibria: tuple            # of Equilibrium
     argument: str                # the LaSalle argument in words
+    method: str = "damping"      # how u was constructed
+    singular_set: tuple = ()     # expressions whose zeros the feedback excludes
 
     def to_json(self) -> dict:
-        return {"gain": str(self.gain),
+        return {"method": self.method, "gain": str(self.gain),
                 "inputs": {n: str(e) for n, e in self.inputs.items()},
                 "lyapunov": str(self.lyapunov), "lyapunov_rate": str(self.lyapunov_rate),
                 "certified": self.certified,
                 "invariant_set": [f"{e} = 0" for e in self.invariant_set],
                 "equilibria": [e.to_json() for e in self.equilibria],
+                "singular_set": [f"{e} = 0" for e in self.singular_set],
                 "argument": self.argument}
 
 

@@ -9,6 +9,7 @@ sum_k eta_k c_k vanishes on all of G (not only at the samples).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -30,31 +31,32 @@ class Subgroup:
                 "description": self.description, "verified": self.verified}
 
 
-def right_derivative(expr, group, twist) -> sp.Expr:
-    """d/dt expr(exp(t twist^) g) at t = 0, as an expression in the group symbols.
+@lru_cache(maxsize=None)
+def _velocity(group, twist: tuple, side: str) -> tuple:
+    """(symbol, rate) pairs of the field eta^ g (right-invariant) or g eta^ (left-invariant).
 
-    The right-invariant field is eta^ g; only the top rows of g carry symbols.
+    Only the top rows of g carry symbols; cached because every monomial and every invariant
+    is differentiated along the same few fields.
     """
     symbols, g = group_symbols(group)
-    field = sp.Matrix(group.hat(sp.Matrix(twist))) * g
+    X = sp.Matrix(group.hat(sp.Matrix(twist)))
+    field = X * g if side == "right" else g * X
     n = group.space_dim
-    velocity = [field[i, j] for i in range(n) for j in range(n)]
+    rates = [field[i, j] for i in range(n) for j in range(n)]
     if group.has_translation:
-        velocity += [field[i, n] for i in range(n)]
-    return sum((sp.diff(expr, s) * v for s, v in zip(symbols, velocity) if v != 0),
-               sp.Integer(0))
+        rates += [field[i, n] for i in range(n)]
+    return tuple((s, v) for s, v in zip(symbols, rates) if v != 0)
+
+
+def right_derivative(expr, group, twist) -> sp.Expr:
+    """d/dt expr(exp(t twist^) g) at t = 0, as an expression in the group symbols."""
+    return sp.Add(*[sp.diff(expr, s) * v
+                    for s, v in _velocity(group, tuple(twist), "right")])
 
 
 def left_derivative(expr, group, twist) -> sp.Expr:
     """d/dt expr(g exp(t twist^)) at t = 0: the derivative along the left-invariant field."""
-    symbols, g = group_symbols(group)
-    field = g * sp.Matrix(group.hat(sp.Matrix(twist)))
-    n = group.space_dim
-    velocity = [field[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        velocity += [field[i, n] for i in range(n)]
-    return sum((sp.diff(expr, s) * v for s, v in zip(symbols, velocity) if v != 0),
-               sp.Integer(0))
+    return sp.Add(*[sp.diff(expr, s) * v for s, v in _velocity(group, tuple(twist), "left")])
 
 
 def task_subgroup(phi, group, samples: int = 0) -> Subgroup:
