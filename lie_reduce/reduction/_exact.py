@@ -87,9 +87,11 @@ def vanishes_on_group(expr, group) -> bool | None:
     if expr == 0:
         return True
     substituted = expr.xreplace(_parametrisation(group))
-    numerator = sp.numer(sp.together(substituted))
-    if sp.expand(numerator) == 0:
+    numerator = sp.expand(sp.numer(sp.together(substituted)))
+    if numerator == 0:
         return True
+    if numerator.atoms(sp.Function) and sp.simplify(numerator) == 0:
+        return True   # an identity of the parameters' functions, e.g. sin(a)**2 + cos(a)**2
     for point in rational_points(group, 6, seed=99):
         value = sp.simplify(expr.xreplace(point))
         if value.is_number and value != 0:
@@ -160,16 +162,22 @@ def row_basis(vectors: list) -> list:
 
 
 def normalise_vector(v) -> sp.Matrix:
-    """Clear denominators and make the first nonzero entry positive: a canonical form."""
-    v = sp.Matrix([sp.cancel(x) for x in v])
+    """Clear denominators and common factors, first nonzero entry positive: a canonical form.
+
+    (1, tan a) becomes (cos a, sin a): no entry is singular for a special parameter value.
+    """
+    v = sp.Matrix([sp.cancel(sp.together(x)) for x in v])
     nonzero = [x for x in v if x != 0]
     if not nonzero:
         return v
-    if all(x.is_Rational for x in nonzero):
+    if not all(x.is_Rational for x in nonzero):
+        v = (v * sp.lcm_list([sp.denom(x) for x in nonzero])).applyfunc(sp.cancel)
+        common = sp.gcd_list([x for x in v if x != 0])
+        v = (v / common).applyfunc(sp.cancel)
+        nonzero = [x for x in v if x != 0]
+    if all(x.is_Rational for x in nonzero):   # also after a common polynomial factor went
         v = v * reduce(sp.ilcm, [x.q for x in nonzero], 1)
         v = v / reduce(sp.igcd, [int(x) for x in v if x != 0])
-    else:
-        v = sp.Matrix([sp.cancel(x / nonzero[0]) for x in v])
     if next(x for x in v if x != 0).could_extract_minus_sign():
         v = -v
     return v

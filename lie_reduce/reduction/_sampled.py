@@ -10,11 +10,18 @@ from __future__ import annotations
 
 import itertools
 import random
+import zlib
 from dataclasses import dataclass
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import rank, rational_points
+from lie_reduce.reduction._exact import _is_opaque, rank, rational_points
+
+
+def _generic_value(atom) -> sp.Rational:
+    """A fixed generic rational for an opaque expression (the same in every call)."""
+    h = zlib.crc32(sp.srepr(atom).encode())
+    return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
 
 
 @dataclass(frozen=True)
@@ -35,8 +42,17 @@ class SamplePoints:
         return cls(tuple(out))
 
     def values(self, expr) -> list:
-        """Exact values of ``expr`` at every point (rationals, or numbers with radicals)."""
+        """Exact rational values of ``expr`` at every point.
+
+        Opaque functions of parameters (sin(a), sqrt(rho**2 - 1/kappa**2)) get generic
+        rational values of their own, consistent with the exact algebra, which treats them
+        as independent symbols too; so decisions stay in fast rational arithmetic.
+        """
         expr = sp.sympify(expr)
+        opaque = {x: _generic_value(x) for x in sp.preorder_traversal(expr)
+                  if _is_opaque(x) and x.free_symbols}
+        if opaque:
+            expr = expr.xreplace(opaque)
         return [expr.xreplace(pt) for pt in self.points]
 
 

@@ -48,7 +48,11 @@ class BaseSpace:
 
     def vanishes(self, expr) -> bool:
         """Whether a rational function of r is zero on B (its numerator reduces to 0)."""
-        return self.normal_form(sp.numer(sp.together(expr))) == 0
+        rest = self.normal_form(sp.numer(sp.together(expr)))
+        if rest != 0 and rest.atoms(sp.Function):
+            # an identity of the parameters' functions, e.g. sin(a)**2 + cos(a)**2 = 1
+            rest = sp.simplify(rest)
+        return rest == 0
 
     def simplify(self, expr):
         """A short form of a rational function of r that is equal to it on B."""
@@ -103,8 +107,9 @@ def _formal_invariants(group, subgroup: Subgroup, degree: int) -> list:
     return [sp.expand(sum(c * m for c, m in zip(v, monos))) for v in nullspace(M)]
 
 
-def _complexity(expr) -> tuple:
-    return (sp.Poly(expr, *sorted(expr.free_symbols, key=str)).total_degree(),
+def _complexity(expr, group) -> tuple:
+    """Sort key: lower degree in g, then fewer terms, then a fixed order."""
+    return (sp.Poly(expr, *group_symbols(group)[0]).total_degree(),
             len(sp.Add.make_args(expr)), sp.default_sort_key(expr))
 
 
@@ -114,7 +119,8 @@ def derive_projection(group, subgroup: Subgroup, parameters) -> tuple:
     symbols = group_symbols(group)[0]
     chosen: list = []
     for degree in range(1, MAX_DEGREE + 1):
-        formal = sorted(_formal_invariants(group, subgroup, degree), key=_complexity)
+        formal = sorted(_formal_invariants(group, subgroup, degree),
+                        key=lambda e: _complexity(e, group))
         # what the invariants kept so far already generate at this degree is not new
         generated = [e for e in monomial_products(chosen, degree)
                      if sp.Poly(e, *symbols).total_degree() <= degree]
@@ -134,7 +140,7 @@ def derive_projection(group, subgroup: Subgroup, parameters) -> tuple:
 def _prune(invariants: list, target: int, group, parameters) -> list:
     """Drop invariants that are polynomials (degree <= 2) in the others, most complex first."""
     kept = list(invariants)
-    for expr in sorted(invariants, key=_complexity, reverse=True):
+    for expr in sorted(invariants, key=lambda e: _complexity(e, group), reverse=True):
         others = [e for e in kept if e is not expr]
         if len(others) < target:
             continue

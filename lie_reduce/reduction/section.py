@@ -76,7 +76,9 @@ def _rotation_part(group, subgroup, base, R_syms):
     u = (C.T * C).inv() * C.T * rv
     w = a + u
     # the half turn about the bisector of a and u maps u to a: R u = a, so R^T a = u
-    return sp.simplify(w * w.T / (1 + (a.T * u)[0])) - sp.eye(3)
+    # cancel, not simplify: simplify rewrites parameters' trig functions (sin(2a)) into forms
+    # the exact verification below would have to undo
+    return (w * w.T / (1 + (a.T * u)[0])).applyfunc(sp.cancel) - sp.eye(3)
 
 
 def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
@@ -103,10 +105,10 @@ def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
             rhs.append(r - const.xreplace(sub_R))
         if rows:
             A = sp.Matrix(rows)
-            gram = sp.simplify(A * A.T)
-            if gram.det() == 0:
+            gram = (A * A.T).applyfunc(sp.cancel)
+            if sp.cancel(gram.det()) == 0:
                 return None
-            p = sp.simplify(A.T * gram.inv() * sp.Matrix(rhs))
+            p = (A.T * gram.inv() * sp.Matrix(rhs)).applyfunc(sp.cancel)
     element = sp.ImmutableMatrix(group.from_rotation_translation(R, p) if group.has_translation
                                  else R)
     singular = sorted({f for e in element for f in sp.factor_list(sp.denom(sp.together(e)))[1]
