@@ -16,7 +16,7 @@ k*r2 - r3
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
@@ -30,7 +30,7 @@ from lie_reduce.reduction.dynamics import (NotInBase, ReducedSystem, express_in_
                                            reduce_fields)
 from lie_reduce.reduction.section import (Reconstruction, Section, build_section,
                                           reconstruction)
-from lie_reduce.reduction.subgroup import Subgroup, task_subgroup
+from lie_reduce.reduction.subgroup import Subgroup, finite_invariance_error, task_subgroup
 from lie_reduce.spec import TaskSpec
 
 __all__ = ["Reduction", "reduce"]
@@ -92,6 +92,11 @@ def reduce(spec) -> Reduction:
     phi = spec.task_sympy()
     notes = []
     H = task_subgroup(phi, group)
+    H = replace(H, finite_error=finite_invariance_error(phi, group, H,
+                                                        spec.parameter_values()))
+    if H.finite_error > 1e-8:
+        notes.append(f"warning: the finite check phi(exp(eta) g) = phi(g) fails by "
+                     f"{H.finite_error:.2e}; the algebra is invariant only infinitesimally")
     if H.dim == group.tangent_dim:
         raise SpecError(f"the task is constant: every element of {group.name} leaves it "
                         f"unchanged, so there is nothing to control; make phi depend on R or p",

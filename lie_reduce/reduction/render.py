@@ -13,6 +13,9 @@ def to_text(red) -> str:
     spec, H, B = red.spec, red.subgroup, red.base
     out = [f"{spec.name}: {spec.group.name}, task phi = {spec.task_sympy()}", ""]
     out.append(f"subgroup H  dim {H.dim} (proven {H.verified}ally): {H.description}")
+    if H.finite_error is not None:
+        out.append(f"  finite check: |phi(exp(eta) g) - phi(g)| <= {H.finite_error:.1e} "
+                   f"(relative, 20 random g and eta)")
     for b in H.basis:
         out.append(f"  basis twist {list(b)}")
     out.append(f"base B = G/H  dim {B.dim}, {B.source} projection")
