@@ -14,3 +14,11 @@ system:
 output: p[0]      # mm, the tip's distance from the y-z plane, measured by stereo imaging
 # zero when the tip is in the y-z plane and its circle lies in it (body x = world x)
 task: (1 - e1.T @ R.T @ e1) + 0.5 * (e1.T @ p)**2
+design:
+  step: 1                 # mm of insertion per sample (zero-order hold on u)
+  poles: [-12*kappa, -13*kappa, -14*kappa]   # 1/mm, of A - BK; ~10x kappa (see notes)
+  observer: ekf           # ekf on (x, beta, gamma), or luenberger on s (thesis 3.8)
+  observer_poles: [-30*kappa, -31*kappa, -32*kappa]   # 1/mm, Luenberger fallback/ROA
+  noise: 1                # mm, tip measurement noise bound (uniform +-noise)
+  input_limit: 0.5        # rad/mm, |u| saturation
+  s_limit: 0.95           # fraction of the invertible range kept for demanded states

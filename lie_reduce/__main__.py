@@ -46,6 +46,14 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("--json", action="store_true", help="print one JSON document")
     fmt.add_argument("--latex", action="store_true", help="print a LaTeX fragment")
     red.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    des = commands.add_parser(
+        "design", help="feedback linearisation, observer-based controller, ROA, Routh-Hurwitz",
+        description="Feedback-linearise the reduced system's output, design state feedback and "
+                    "observers (continuous and discretised), certify a region of attraction and, "
+                    "with 'uncertain:', robust gains by Routh-Hurwitz (thesis Ch. 3).")
+    des.add_argument("spec", metavar="SPEC", help="task spec YAML file with output and design")
+    des.add_argument("--json", action="store_true", help="print one JSON document")
+    des.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
     return parser
 
 
@@ -88,7 +96,15 @@ def _emit(text: str, path: str | None) -> None:
         raise OutputError(f"{path}: cannot write: {exc.strerror}") from None
 
 
-COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce}
+def _cmd_design(args) -> int:
+    from lie_reduce.design.render import design_text
+    result = lie_reduce.design(args.spec)
+    _emit(json.dumps(result.to_json(), indent=2) if args.json else design_text(result),
+          args.output)
+    return EXIT_OK
+
+
+COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design}
 
 
 def main(argv: list[str] | None = None) -> int:

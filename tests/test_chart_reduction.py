@@ -195,7 +195,7 @@ def test_bad_projection_and_chart():
 
 def test_trig_normal_form_helpers():
     """The exact zero test and the fallback that removes a coordinate an expression ignores."""
-    from lie_reduce.reduction.chart import _TrigPolynomials
+    from lie_reduce.trig import TrigPolynomials as _TrigPolynomials
     a, b = sp.symbols("a b", real=True)
     alg = _TrigPolynomials((a, b))
     assert alg.is_zero(alg.poly(sp.sin(2 * a) - 2 * sp.sin(a) * sp.cos(a)))

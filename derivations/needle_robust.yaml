@@ -1,0 +1,27 @@
+# The planar needle with kappa known only to within +-20 %: robust gains, thesis 3.5.
+name: needle_robust
+description: Planar needle controller robust to an uncertain curvature kappa (thesis 3.5).
+group: SE3
+parameters:
+  kappa: 1/122    # 1/mm, needle curvature (1/kappa = 122 mm)
+  k: 0.05         # 1/mm, gain of the reduced controller
+time: insertion   # insertion length (mm) is time: v = 1, u = w/v in rad per mm (3.4)
+chart: zyx_fixed  # q = (x, y, z, alpha, beta, gamma), R = Rx(alpha) Ry(beta) Rz(gamma) (3.2)
+system:
+  inputs:
+    v: [0, 0, 1, kappa, 0, 0]     # insertion, mm/s (2.2)
+    w: [0, 0, 0, 0, 0, 1]         # shaft rotation, rad/s
+output: p[0]      # mm, the tip's distance from the y-z plane, measured by stereo imaging
+# zero when the tip is in the y-z plane and its circle lies in it (body x = world x)
+task: (1 - e1.T @ R.T @ e1) + 0.5 * (e1.T @ p)**2
+design:
+  step: 1                 # mm of insertion per sample (zero-order hold on u)
+  poles: [-12*kappa, -13*kappa, -14*kappa]   # 1/mm, of A - BK; ~10x kappa (see notes)
+  observer: ekf           # ekf on (x, beta, gamma), or luenberger on s (thesis 3.8)
+  observer_poles: [-30*kappa, -31*kappa, -32*kappa]   # 1/mm, Luenberger fallback/ROA
+  noise: 1                # mm, tip measurement noise bound (uniform +-noise)
+  input_limit: 0.5        # rad/mm, |u| saturation
+  s_limit: 0.95           # fraction of the invertible range kept for demanded states
+  gains: [0.1467, 4.139, 0.3197]   # Kbar in the robust coordinates (3.10), to certify
+uncertain:
+  kappa: [0.8/122, 1.2/122]         # 1/mm, the curvature is known to +-20 %

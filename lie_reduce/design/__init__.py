@@ -1,0 +1,178 @@
+"""The ``design`` stage: Chapter 3 of the thesis done by the machine for a reduced system.
+
+reduce -> the reduced (chart) system with the spec's output -> feedback linearisation ->
+state feedback and observers (continuous and discretised) -> region of attraction -> (with
+``uncertain:``) the robust normal form and its Routh-Hurwitz certificate.
+
+Example
+-------
+>>> import lie_reduce
+>>> d = lie_reduce.design("derivations/needle_planar.yaml")
+>>> d.linearization.relative_degree, d.linearization.coordinates
+(3, (x, sin(beta), kappa*sin(gamma)*cos(beta)))
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from lie_reduce.check import as_spec
+from lie_reduce.design.feedback import FeedbackLinearization, NotLinearizable, feedback_linearize
+from lie_reduce.design.observers import (discrete_feedback, discretize, luenberger_lqg,
+                                         state_feedback)
+from lie_reduce.design.options import DesignOptions, read_options
+from lie_reduce.design.roa import RegionOfAttraction, region_of_attraction
+from lie_reduce.design.robust import RobustForm, robust_normal_form
+from lie_reduce.errors import SpecError
+from lie_reduce.reduction import Reduction, reduce
+from lie_reduce.reduction.dynamics import NotInBase, express_in_base
+
+__all__ = ["Design", "design"]
+
+
+class DesignError(SpecError):
+    """The spec cannot be designed for as it stands (no output, several inputs, singular)."""
+
+
+@dataclass(frozen=True)
+class Design:
+    reduction: Reduction
+    options: DesignOptions
+    input_name: str
+    linearization: FeedbackLinearization
+    values: dict                    # parameter symbol -> float
+    K: np.ndarray
+    L: np.ndarray
+    discrete: dict                  # step, Ad, Bd, Cd, K, L
+    region: RegionOfAttraction
+    robust: RobustForm | None
+    routh: object | None            # the Routh-Hurwitz analysis (routh_hurwitz.py)
+
+    def to_json(self) -> dict:
+        fl = self.linearization.to_json(self.input_name)
+        out = {"name": self.reduction.spec.name,
+               "feedback_linearization": fl,
+               "controller": {"K": self.K.tolist(), "L": self.L.ravel().tolist(),
+                              "poles": [[float(p.real), float(p.imag)] for p in np.linalg.eigvals(
+                                  np.array(self.linearization.A, dtype=float)
+                                  - np.array(self.linearization.B, dtype=float) @ self.K)],
+                              "observer": self.options.observer,
+                              "input": str(self.linearization.input_from_nu(
+                                  -sum(float(k) * s for k, s in zip(self.K.ravel(),
+                                                                    self.linearization.coordinates)))),
+                              "input_limit": self.options.input_limit,
+                              "s_limit": self.options.s_limit,
+                              "discrete": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
+                                           for k, v in self.discrete.items()}},
+               "region_of_attraction": self.region.to_json()}
+        if self.routh is not None:
+            out["routh_hurwitz"] = self.routh.to_json()
+        if self.robust is not None:
+            out.setdefault("routh_hurwitz", {})["normal_form"] = self.robust.to_json()
+        return out
+
+
+def _system(red: Reduction):
+    """The single-input system and output to design for: the chart's if any, else B's."""
+    spec = red.spec
+    if not spec.output or len(spec.output) != 1:
+        raise DesignError("design needs one 'output:' (the measured function of g)",
+                          file=spec.file, field="output")
+    env = spec.environment()
+    output = spec.output[0].to_sympy(env)
+    if red.chart is not None:
+        chart = red.chart
+        inputs = dict(chart.inputs)
+        state = tuple(sp.Symbol(c, real=True) for c in chart.reduced_coordinates)
+        g = spec.chart.element()
+        _g, symbols = spec.group.symbolic_element("sympy")
+        n = spec.group.space_dim
+        entries = [g[i, j] for i in range(n) for j in range(n)]
+        if spec.group.has_translation:
+            entries += [g[i, n] for i in range(n)]
+        h = sp.simplify(output.xreplace(dict(zip(symbols.values(), entries))))
+        if not h.free_symbols <= set(state) | set(spec.parameter_symbols().values()):
+            raise DesignError(f"the output {output} depends on chart coordinates outside the "
+                              f"reduced ones {chart.reduced_coordinates}", file=spec.file,
+                              field="output")
+        drift = chart.drift
+    else:
+        try:
+            h = express_in_base(output, red.base, spec.group)
+        except NotInBase:
+            raise DesignError(f"the output {output} is not a function on G/H: it changes along "
+                              f"H, so the reduced system cannot see it", file=spec.file,
+                              field="output") from None
+        state, drift, inputs = red.base.coordinates, red.reduced.drift, dict(red.reduced.inputs)
+    if len(inputs) != 1:
+        raise DesignError(f"design handles one input; this system has {', '.join(inputs)}",
+                          file=spec.file, field="system.inputs")
+    (name, field), = inputs.items()
+    return state, drift, name, field, h
+
+
+def design(spec) -> Design:
+    """Feedback linearisation, observer-based controller, region of attraction, robustness.
+
+    Parameters
+    ----------
+    spec : TaskSpec, path or YAML text (with ``output:`` and a ``design:`` block)
+    """
+    spec = as_spec(spec)
+    red = reduce(spec)
+    options = read_options(spec)
+    state, drift, name, field, h = _system(red)
+    try:
+        fl = feedback_linearize(state, drift, field, h)
+    except NotLinearizable as exc:
+        raise DesignError(str(exc), file=spec.file, field="output") from None
+    values = spec.parameter_values()
+    A = np.array(fl.A, dtype=float)
+    B = np.array(fl.B, dtype=float)
+    C = np.array(fl.C, dtype=float)
+    k = fl.relative_degree
+    if options.lqr is not None:
+        Qd, Rw = options.lqr
+        gain = state_feedback(A, B, lqr=(np.diag(Qd), np.array([[Rw]])))
+    else:
+        poles = options.poles or tuple(-float(values.get(sp.Symbol("k", real=True), 1.0))
+                                       * (1 + 0.1 * i) for i in range(k))
+        if len(poles) != k:
+            raise DesignError(f"design.poles has {len(poles)} poles, the linearised system has "
+                              f"{k} states", file=spec.file, field="design.poles")
+        gain = state_feedback(A, B, poles=poles)
+    K = np.atleast_2d(gain.K)
+    process = options.process_noise[0] if options.process_noise else 1e-8
+    obs = luenberger_lqg(A, C, options.noise, options.step, process)
+    L = np.asarray(obs.L).reshape(-1, 1)
+    if options.observer_poles:
+        L = np.atleast_2d(state_feedback(A.T, C.T, poles=options.observer_poles).K).T
+    model = discretize(A, B, C, options.step)
+    cl_poles = np.linalg.eigvals(A - B @ K)
+    Kd = discrete_feedback(model.Ad, model.Bd, poles_continuous=cl_poles, step=options.step)
+    discrete = {"step": options.step, "Ad": np.asarray(model.Ad), "Bd": np.asarray(model.Bd),
+                "Cd": np.asarray(model.Cd), "K": np.atleast_2d(Kd.K),
+                "L": np.asarray(obs.Ld).reshape(-1, 1)}
+    region = region_of_attraction(fl, K, L, values)
+    robust, routh = None, None
+    if options.uncertain is not None:
+        robust, routh = _robust(spec, options, state, drift, field, h)
+    return Design(red, options, name, fl, values, K, L, discrete, region, robust, routh)
+
+
+def _robust(spec, options, state, drift, field, h):
+    from lie_reduce.design.routh_hurwitz import robust_analysis
+    name, low, high = options.uncertain
+    p = sp.Symbol(name, real=True)
+    try:
+        form = robust_normal_form(state, drift, field, h, p)
+    except NotLinearizable as exc:
+        raise DesignError(f"no robust normal form in {name}: {exc}", file=spec.file,
+                          field="uncertain") from None
+    if options.gains is not None and len(options.gains) != len(form.gains):
+        raise DesignError(f"design.gains has {len(options.gains)} entries, the robust "
+                          f"coordinates have {len(form.gains)}", file=spec.file,
+                          field="design.gains")
+    return form, robust_analysis(form, (low, high), options.gains)

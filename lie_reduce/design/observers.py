@@ -1,0 +1,363 @@
+"""Sampled-data gains and observers for a reduced single-input system.
+
+The reduced system is ``dq/dl = f(q) + g(q) u`` with output ``y = h(q)``; ``l`` plays the role
+of time (for the needle: insertion length), ``u`` is held over each sample interval ``step``.
+Two estimation routes are offered:
+
+* the thesis's Luenberger observer on the feedback-linearised state ``s`` (3.8), with gains
+  tuned as a Kalman filter (:func:`luenberger_lqg`) and the estimator saturation of 3.4.1
+  (:func:`saturate_estimate`);
+* an :class:`ExtendedKalmanFilter` on ``q`` itself, propagating the nonlinear model with the
+  commanded input. It keeps the roll estimate moving with the true roll, which is why it
+  worked where the ``s``-observer lost the branch of the inverse map (needle campaign notes).
+
+Symbolic expressions become numbers only through :mod:`lie_reduce.bridge`. Every result is
+a frozen dataclass with ``to_json()``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Mapping, Sequence
+
+import casadi
+import control
+import numpy as np
+import scipy.linalg
+
+from lie_reduce.bridge import casadi_function
+
+__all__ = ["DiscreteModel", "FeedbackGain", "ObserverGains", "ExtendedKalmanFilter",
+           "discretize", "state_feedback", "discrete_feedback", "luenberger_lqg",
+           "saturate_estimate"]
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        if np.iscomplexobj(value):  # eigenvalues: [re, im] pairs, JSON has no complex numbers
+            return [[float(v.real), float(v.imag)] for v in value.ravel()]
+        return value.astype(float).tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return float(value)
+    return value
+
+
+class _Json:
+    def to_json(self) -> dict:
+        """The fields as a dict of plain floats, lists and strings (``json.dumps``-ready)."""
+        return {f.name: _jsonable(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class DiscreteModel(_Json):
+    """Zero-order-hold discretisation; unpacks as ``Ad, Bd, Cd = model``."""
+
+    Ad: np.ndarray
+    Bd: np.ndarray
+    Cd: np.ndarray
+    step: float
+
+    def __iter__(self):
+        return iter((self.Ad, self.Bd, self.Cd))
+
+
+@dataclass(frozen=True)
+class FeedbackGain(_Json):
+    """``u = -K x``; ``poles`` are the closed-loop eigenvalues, ``step`` is None if continuous."""
+
+    K: np.ndarray
+    poles: np.ndarray
+    method: str
+    step: float | None = None
+
+
+@dataclass(frozen=True)
+class ObserverGains(_Json):
+    """Kalman-tuned Luenberger gains; unpacks as ``L, Ld = gains``.
+
+    ``L`` is for ``ds~/dl = A s~ + B nu + L (y - C s~)``; ``Ld`` for the predictor
+    ``s~[k+1] = Ad s~[k] + Bd nu[k] + Ld (y[k] - Cd s~[k])``.
+    """
+
+    L: np.ndarray
+    Ld: np.ndarray
+    poles: np.ndarray
+    poles_discrete: np.ndarray
+    measurement_variance: float
+    process_density: np.ndarray
+    process_covariance_discrete: np.ndarray
+    step: float
+
+    def __iter__(self):
+        return iter((self.L, self.Ld))
+
+
+def _mat(a) -> np.ndarray:
+    return np.atleast_2d(np.asarray(a, dtype=float))
+
+
+def discretize(A, B, C, step: float) -> DiscreteModel:
+    """Zero-order-hold discretisation of ``(A, B, C)`` with python-control.
+
+    Examples
+    --------
+    >>> Ad, Bd, Cd = discretize([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0]], 0.5)
+    >>> Ad.tolist(), Bd.ravel().tolist()
+    ([[1.0, 0.5], [0.0, 1.0]], [0.125, 0.5])
+    """
+    A, B, C = _mat(A), _mat(B), _mat(C)
+    sys = control.c2d(control.ss(A, B, C, np.zeros((C.shape[0], B.shape[1]))), step, "zoh")
+    return DiscreteModel(np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), float(step))
+
+
+def _place(A, B, poles) -> tuple[np.ndarray, str]:
+    try:
+        return np.asarray(control.place(A, B, poles)), "place"
+    except ValueError:
+        # scipy's place_poles refuses poles repeated more than rank(B) times; Ackermann's
+        # formula has no such limit for one input (it is ill-conditioned, but n is small here)
+        if B.shape[1] != 1:
+            raise
+        return np.asarray(control.acker(A, B, poles)).reshape(1, -1), "acker"
+
+
+def state_feedback(A, B, poles: Sequence | None = None, lqr: tuple | None = None
+                   ) -> FeedbackGain:
+    """Continuous gain ``K`` by pole placement (``poles``) or LQR (``lqr=(Q, R)``).
+
+    Examples
+    --------
+    >>> A = [[0.0, 1.0], [0.0, 0.0]]; B = [[0.0], [1.0]]
+    >>> state_feedback(A, B, poles=[-1.0, -1.0]).K.round(6).tolist()
+    [[1.0, 2.0]]
+    >>> g = state_feedback(A, B, lqr=([[1.0, 0.0], [0.0, 0.0]], [[1.0]]))
+    >>> g.method, g.K.round(6).tolist()
+    ('lqr', [[1.0, 1.414214]])
+    """
+    A, B = _mat(A), _mat(B)
+    if (poles is None) == (lqr is None):
+        raise ValueError("give exactly one of poles= or lqr=(Q, R)")
+    if poles is not None:
+        K, method = _place(A, B, poles)
+    else:
+        K, method = np.asarray(control.lqr(A, B, *map(_mat, lqr))[0]), "lqr"
+    return FeedbackGain(K, np.linalg.eigvals(A - B @ K), method)
+
+
+def discrete_feedback(Ad, Bd, poles_continuous: Sequence | None = None,
+                      step: float | None = None, dlqr: tuple | None = None) -> FeedbackGain:
+    """Discrete gain ``Kd`` for ``x[k+1] = (Ad - Bd Kd) x[k]``.
+
+    Continuous poles ``p`` are mapped to ``exp(p * step)`` (what the zero-order hold does to
+    the open-loop poles), so the sampled loop has the time constants designed in continuous
+    time; or ``dlqr=(Q, R)`` for a discrete LQR.
+
+    Examples
+    --------
+    >>> Ad, Bd, _ = discretize([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0]], 1.0)
+    >>> g = discrete_feedback(Ad, Bd, [-0.1, -0.2], step=1.0)
+    >>> np.allclose(sorted(g.poles.real), np.exp([-0.2, -0.1]))
+    True
+    """
+    Ad, Bd = _mat(Ad), _mat(Bd)
+    if (poles_continuous is None) == (dlqr is None):
+        raise ValueError("give exactly one of poles_continuous= (with step=) or dlqr=(Q, R)")
+    if dlqr is not None:
+        K, method = np.asarray(control.dlqr(Ad, Bd, *map(_mat, dlqr))[0]), "dlqr"
+    elif step is None:
+        raise ValueError("mapping continuous poles needs step=")
+    else:
+        K, method = _place(Ad, Bd, np.exp(np.asarray(poles_continuous, dtype=complex) * step))
+    return FeedbackGain(K, np.linalg.eigvals(Ad - Bd @ K), method, float(step) if step else None)
+
+
+def _van_loan(A, Qc, step):
+    """Covariance ``int_0^step e^{At} Qc e^{A't} dt`` added by white noise over one sample."""
+    n = A.shape[0]
+    M = scipy.linalg.expm(np.block([[-A, Qc], [np.zeros((n, n)), A.T]]) * step)
+    Qd = M[n:, n:].T @ M[:n, n:]  # e^{A step} times the upper-right block
+    return (Qd + Qd.T) / 2
+
+
+def luenberger_lqg(A, C, noise_bound: float, step: float, process, G=None) -> ObserverGains:
+    """Observer gains for (3.8) as a stationary Kalman filter.
+
+    Parameters
+    ----------
+    A, C : array_like
+        The (linearised) dynamics and output, e.g. the chain integrator (3.7).
+    noise_bound : float
+        Measurement noise is uniform on ``[-noise_bound, noise_bound]``: variance ``b^2 / 3``.
+    step : float
+        Sample interval. The continuous filter sees the sampled measurement as white noise
+        of density ``variance * step``; the discrete one sees ``variance`` per sample.
+    process : float or array_like
+        Process noise density ``Qc`` on ``G w`` (a float means ``Qc = process * I``).
+    G : array_like, optional
+        Noise input matrix, identity by default.
+
+    Examples
+    --------
+    >>> A = np.diag([1.0, 1.0], 1); C = np.eye(1, 3)
+    >>> L, Ld = luenberger_lqg(A, C, noise_bound=1.0, step=1.0, process=1e-6)
+    >>> Ad = discretize(A, np.zeros((3, 1)), C, 1.0).Ad
+    >>> bool(max(abs(np.linalg.eigvals(Ad - Ld @ C))) < 1)
+    True
+    """
+    A, C = _mat(A), _mat(C)
+    n = A.shape[0]
+    G = np.eye(n) if G is None else _mat(G)
+    Qc = np.atleast_2d(np.asarray(process, dtype=float))
+    if Qc.size == 1:
+        Qc = float(Qc.ravel()[0]) * np.eye(G.shape[1])
+    var = noise_bound ** 2 / 3.0
+    Rd = var * np.eye(C.shape[0])
+    L = np.asarray(control.lqe(A, G, C, Qc, Rd * step)[0])
+    model = discretize(A, np.zeros((n, 1)), C, step)
+    Qd = _van_loan(A, G @ Qc @ G.T, step)
+    Ld = np.asarray(control.dlqe(model.Ad, np.eye(n), model.Cd, Qd, Rd)[0])
+    return ObserverGains(L, Ld, np.linalg.eigvals(A - L @ C),
+                         np.linalg.eigvals(model.Ad - Ld @ model.Cd), float(var), Qc, Qd,
+                         float(step))
+
+
+def saturate_estimate(s, lower, upper) -> np.ndarray:
+    """Project an estimate onto the box ``lower <= s <= upper`` (estimator saturation, 3.4.1).
+
+    The box is where the inverse of the linearising change of coordinates is defined; for
+    a box the Euclidean projection is the entry-wise clip, and it keeps each entry's sign,
+    so feedback on the saturated estimate changes the input's size and not its direction.
+
+    Examples
+    --------
+    >>> saturate_estimate([0.0, 1.5, 0.0], [-np.inf, -1.0, -1.0], [np.inf, 1.0, 1.0]).tolist()
+    [0.0, 1.0, 0.0]
+    """
+    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    if np.any(lower > upper):
+        raise ValueError("saturation box has lower > upper")
+    return np.clip(np.asarray(s, dtype=float), lower, upper)
+
+
+def _joseph(q, P, innovation, H, R, solve, eye):
+    """Kalman update in Joseph form (stays symmetric PSD under rounding); numpy or CasADi."""
+    K = solve(H @ P @ H.T + R, H @ P).T
+    IKH = eye - K @ H
+    return q + K @ innovation, IKH @ P @ IKH.T + K @ R @ K.T
+
+
+class ExtendedKalmanFilter:
+    """EKF on the reduced coordinates ``q`` of ``dq/dl = f(q) + g(q) u``, ``y = h(q)``.
+
+    The one-sample model is a fixed-step RK4 built in CasADi, so code generation can reuse
+    :attr:`step_function` ``(q, u) -> q+``, :attr:`jacobian_function` ``(q, u) -> dq+/dq``,
+    :attr:`output_function` ``q -> y``, :attr:`output_jacobian_function` ``q -> dy/dq`` and
+    :attr:`filter_function` ``(q, P, u, y) -> (q+, P+)`` (a whole step, no NaN guard).
+
+    Parameters
+    ----------
+    coordinates : sequence of sympy.Symbol
+    drift, input_field : sequences of sympy expressions, ``f`` and ``g``
+    output : sympy expression ``h`` (or a sequence of them)
+    params : mapping of parameter values, substituted through :mod:`lie_reduce.bridge`
+    step : float, sample interval over which ``u`` is held
+    measurement_variance, process_covariance, initial_covariance : ``R``, ``Q`` (added per
+        step), ``P0`` (kept as :attr:`initial_covariance`)
+    substeps : int, RK4 steps per sample
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, b, c, k = sp.symbols("x beta gamma kappa", real=True)
+    >>> f = (sp.sin(b), k * sp.sin(c), -k * sp.cos(c) * sp.tan(b))
+    >>> ekf = ExtendedKalmanFilter((x, b, c), f, (0, 0, 1), x, {k: 1 / 122}, 1.0,
+    ...                            measurement_variance=1 / 3, process_covariance=np.zeros((3, 3)),
+    ...                            initial_covariance=np.diag([9.0, 0.03, 0.3]))
+    >>> q, P = ekf.step(np.zeros(3), ekf.initial_covariance, 0.01, 0.2)
+    >>> q.shape, bool(P[0, 0] < 9.0)
+    ((3,), True)
+    >>> ekf.step_checked(q, P, 0.01, float("nan"))[2]     # a NaN measurement is rejected
+    False
+    """
+
+    def __init__(self, coordinates, drift, input_field, output, params: Mapping, step: float,
+                 *, measurement_variance, process_covariance, initial_covariance,
+                 substeps: int = 4):
+        coordinates = list(coordinates)
+        outputs = list(output) if isinstance(output, (list, tuple)) else [output]
+        n, m = len(coordinates), len(outputs)
+        self.n, self.m, self.step_size, self.substeps = n, m, float(step), int(substeps)
+        self.R = np.asarray(measurement_variance, dtype=float).reshape(m, m)
+        self.Q = np.asarray(process_covariance, dtype=float).reshape(n, n)
+        self.initial_covariance = np.asarray(initial_covariance, dtype=float).reshape(n, n)
+        self.rejections = 0  # measurements or steps refused since construction
+
+        f = casadi_function("drift", drift, coordinates, params)
+        g = casadi_function("input_field", input_field, coordinates, params)
+        h = casadi_function("output", outputs, coordinates, params)
+        q, u = casadi.SX.sym("q", n), casadi.SX.sym("u")
+        rhs = lambda z: f(z) + g(z) * u  # noqa: E731  (u constant over the step: ZOH)
+        z, dt = q, self.step_size / self.substeps
+        for _ in range(self.substeps):
+            k1 = rhs(z)
+            k2 = rhs(z + dt / 2 * k1)
+            k3 = rhs(z + dt / 2 * k2)
+            k4 = rhs(z + dt * k3)
+            z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        A, y = casadi.jacobian(z, q), h(q)
+        H = casadi.jacobian(y, q)
+        F = casadi.Function
+        self.step_function = F("ekf_model", [q, u], [z], ["q", "u"], ["q_next"])
+        self.jacobian_function = F("ekf_model_jacobian", [q, u], [A], ["q", "u"], ["dq_next_dq"])
+        self.output_function = F("ekf_output", [q], [y], ["q"], ["y"])
+        self.output_jacobian_function = F("ekf_output_jacobian", [q], [H], ["q"], ["dy_dq"])
+        # model and Jacobian in one call: from Python the cost is mostly call overhead
+        self._predict = F("ekf_predict", [q, u], [z, A])
+        self._observe = F("ekf_observe", [q], [y, H])
+        P, ym = casadi.SX.sym("P", n, n), casadi.SX.sym("y", m)
+        zP = A @ P @ A.T + self.Q
+        yz, Hz = self._observe(z)
+        qn, Pn = _joseph(z, zP, ym - yz, Hz, self.R, casadi.solve, casadi.SX.eye(n))
+        self.filter_function = F("ekf_step", [q, P, u, ym], [qn, Pn], ["q", "P", "u", "y"],
+                                 ["q_next", "P_next"])
+
+    def predict(self, q, P, u: float) -> tuple[np.ndarray, np.ndarray]:
+        """Propagate the estimate over one sample with the commanded ``u``."""
+        qp, A = self._predict(np.asarray(q, dtype=float), float(u))
+        A = np.asarray(A)
+        return np.asarray(qp).ravel(), A @ np.asarray(P, dtype=float) @ A.T + self.Q
+
+    def update(self, q, P, y) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Correct with measurement ``y``; a non-finite ``y`` is rejected: ``(q, P, False)``."""
+        q, P = np.asarray(q, dtype=float), np.asarray(P, dtype=float)
+        y = np.asarray(y, dtype=float).ravel()
+        if y.size != self.m or not np.all(np.isfinite(y)):
+            return q, P, False
+        yp, H = self._observe(q)
+        qn, Pn = _joseph(q, P, y - np.asarray(yp).ravel(), np.asarray(H), self.R,
+                         np.linalg.solve, np.eye(self.n))
+        if not (np.all(np.isfinite(qn)) and np.all(np.isfinite(Pn))):
+            return q, P, False
+        return qn, (Pn + Pn.T) / 2, True
+
+    def step_checked(self, q, P, u: float, y) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Predict with ``u``, then update with ``y`` (measured at the new sample).
+
+        Returns ``(q, P, accepted)``. A non-finite ``y`` is skipped (prediction only, as for a
+        missed frame); a non-finite input, estimate or prediction returns ``(q, P)``
+        unchanged. Either way ``accepted`` is False and :attr:`rejections` counts it.
+        """
+        q, P = np.asarray(q, dtype=float), np.asarray(P, dtype=float)
+        ok = bool(np.isfinite(u) and np.all(np.isfinite(q)) and np.all(np.isfinite(P)))
+        if ok:
+            qp, Pp = self.predict(q, P, u)
+            ok = bool(np.all(np.isfinite(qp)) and np.all(np.isfinite(Pp)))
+        if not ok:
+            self.rejections += 1
+            return q, P, False
+        qn, Pn, accepted = self.update(qp, Pp, y)
+        self.rejections += not accepted
+        return qn, Pn, accepted
+
+    def step(self, q, P, u: float, y) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`step_checked` without the flag."""
+        return self.step_checked(q, P, u, y)[:2]

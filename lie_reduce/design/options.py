@@ -1,0 +1,99 @@
+"""The spec's ``design:`` and ``uncertain:`` blocks, read and checked into plain numbers.
+
+Numbers may be constant expressions of the parameters (``-12*kappa``), parsed by the spec's
+expression language and evaluated at the parameter values.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from lie_reduce.errors import SpecError
+from lie_reduce.expressions import parse_expression
+
+DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
+                 "input_limit", "s_limit", "gains")
+OBSERVERS = ("ekf", "luenberger")
+
+
+@dataclass(frozen=True)
+class DesignOptions:
+    step: float = 1.0
+    poles: tuple | None = None
+    lqr: tuple | None = None            # (Q diagonal, R)
+    observer: str = "ekf"
+    observer_poles: tuple | None = None
+    noise: float = 1.0
+    process_noise: tuple | None = None
+    input_limit: float | None = None
+    s_limit: float = 0.95
+    gains: tuple | None = None
+    uncertain: tuple | None = None      # (parameter name, low, high)
+
+
+def read_options(spec) -> DesignOptions:
+    """Read ``design:`` / ``uncertain:`` of ``spec``; SpecError naming the field on misuse."""
+    block = dict(spec.blocks.get("design", {}))
+    shapes = {name: () for name in spec.parameters}
+    values = spec.parameter_values(exact=True)
+    env = spec.parameter_symbols()
+
+    def fail(msg, *where):
+        return SpecError(msg, file=spec.file, field=".".join(map(str, where)))
+
+    def number(value, *where):
+        try:
+            e = parse_expression(value, shapes, field=".".join(map(str, where)))
+            out = e.to_sympy(env).xreplace(values)
+            return float(out)
+        except SpecError as exc:
+            raise exc.located(file=spec.file) from None
+        except TypeError:
+            raise fail(f"{value!r} is not a number", *where) from None
+
+    def numbers(value, *where):
+        if not isinstance(value, (list, tuple)) or not value:
+            raise fail("expected a list of numbers", *where)
+        return tuple(number(v, *where, i) for i, v in enumerate(value))
+
+    for key in block:
+        if key not in DESIGN_FIELDS:
+            raise fail(f"unknown field '{key}' (known: {', '.join(DESIGN_FIELDS)})",
+                       "design", key)
+    out = {}
+    for key in ("step", "noise", "input_limit", "s_limit"):
+        if key in block:
+            out[key] = number(block[key], "design", key)
+            if out[key] <= 0:
+                raise fail("must be positive", "design", key)
+    for key in ("poles", "observer_poles", "gains", "process_noise"):
+        if key in block:
+            out[key] = numbers(block[key], "design", key)
+    for key in ("poles", "observer_poles"):
+        if key in out and any(p >= 0 for p in out[key]):
+            raise fail("poles must be negative (stable, in 1/time units)", "design", key)
+    if "lqr" in block:
+        lqr = block["lqr"]
+        if not isinstance(lqr, dict) or set(lqr) != {"Q", "R"}:
+            raise fail("expected {Q: [diagonal weights], R: weight}", "design", "lqr")
+        out["lqr"] = (numbers(lqr["Q"], "design", "lqr", "Q"), number(lqr["R"], "design",
+                                                                        "lqr", "R"))
+    if "observer" in block:
+        if block["observer"] not in OBSERVERS:
+            raise fail(f"unknown observer {block['observer']!r} (known: {', '.join(OBSERVERS)})",
+                       "design", "observer")
+        out["observer"] = block["observer"]
+    if "uncertain" in spec.blocks:
+        unc = dict(spec.blocks["uncertain"])
+        if len(unc) != 1:
+            raise fail("name exactly one uncertain parameter, e.g. 'kappa: [a, b]'",
+                       "uncertain")
+        (name, interval), = unc.items()
+        if name not in spec.parameters:
+            raise fail(f"'{name}' is not a parameter (parameters: {', '.join(spec.parameters)})",
+                       "uncertain", name)
+        low, high = numbers(interval, "uncertain", name)[:2] if len(interval) == 2 else \
+            (None, None)
+        if low is None or not low < high:
+            raise fail("expected an interval [low, high] with low < high", "uncertain", name)
+        out["uncertain"] = (name, low, high)
+    return DesignOptions(**out)

@@ -1,0 +1,35 @@
+"""A readable account of a :class:`~lie_reduce.design.Design`."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _fmt(values) -> str:
+    return "[" + ", ".join(f"{float(v):.6g}" for v in np.ravel(values)) + "]"
+
+
+def design_text(d) -> str:
+    fl, opt, roa = d.linearization, d.options, d.region
+    a, b = fl.nu_terms
+    out = [f"{d.reduction.spec.name}: design for output y = {fl.output} in "
+           f"({', '.join(map(str, fl.state))})", ""]
+    out.append(f"feedback linearisation  relative degree {fl.relative_degree}")
+    out.append(f"  s  = ({', '.join(map(str, fl.coordinates))})")
+    out.append(f"  nu = {a} + ({b}) {d.input_name}")
+    out.append(f"  singular where {' or '.join(f'{e} = 0' for e in fl.singular_set)}")
+    if fl.inverse:
+        out.append(f"  inverse q(s) = ({', '.join(map(str, fl.inverse))})")
+    out.append(f"  (A, B, C) chain of integrators; controllable {fl.controllable}, "
+               f"observable {fl.observable}")
+    if fl.zero_dynamics:
+        out.append(f"  zero dynamics on s = 0: {fl.zero_dynamics[1]}")
+    out.append(f"controller  nu = -K s, K = {_fmt(d.K)}; observer {opt.observer}, "
+               f"Luenberger L = {_fmt(d.L)}")
+    out.append(f"  discretised for step {opt.step}: Kd = {_fmt(d.discrete['K'])}, "
+               f"Ld = {_fmt(d.discrete['L'])}")
+    out.append(f"region of attraction (3.3.2)  d = {roa.d:.6g} (bound {roa.d_bound:.6g} from the "
+               f"singular set), c = {roa.c:.4g}, a = {roa.a:g}, b = {roa.b:.4g}")
+    out.append("  certified alone: " + ", ".join(f"|{k}| <= {v:.4g}" for k, v in roa.bounds.items()))
+    if d.routh is not None:
+        out.append(d.routh.text())
+    return "\n".join(out)

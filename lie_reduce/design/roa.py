@@ -1,0 +1,97 @@
+"""Region of attraction of the observer-based controller (thesis 3.3.2), derived and checked.
+
+The feedback-linearising change of coordinates s = s(q) is valid on a ball ||s|| <= 2d that
+stays off the singular set; d is derived as half the distance, in s, from 0 to the image of the
+singular set (a constrained minimisation, not a typed formula). With (A - BK)^T P + P(A - BK) =
+-I, (A - LC)^T R + R(A - LC) = -I and Q = K^T B^T P^2 B K, V = a s^T P s + b e^T R e
+decreases for b > a lambda_max(Q); with eps = min(a lambda_min(P), b lambda_min(R)) and
+c = eps d^2 the set S = {V <= c} keeps s and its estimate in the valid ball. The bounds on
+each coordinate alone (others zero, the estimate seeded with the measured output and zeros, as
+in 3.4.1) state S in physical units.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from scipy.optimize import brentq, minimize
+
+from lie_reduce.bridge import numeric_function
+
+
+@dataclass(frozen=True)
+class RegionOfAttraction:
+    d: float
+    d_bound: float              # the supremum of admissible d: half the singular distance
+    a: float
+    b: float
+    c: float
+    epsilon: float
+    P: np.ndarray
+    R: np.ndarray
+    bounds: dict                # coordinate -> largest |q_i| alone that starts in S
+
+    def to_json(self) -> dict:
+        return {"d": self.d, "d_bound": self.d_bound, "a": self.a, "b": self.b, "c": self.c,
+                "epsilon": self.epsilon, "P": self.P.tolist(), "R": self.R.tolist(),
+                "bounds": self.bounds}
+
+
+def singular_distance(fl, values: dict, starts: int = 24, seed: int = 0) -> float:
+    """min ||s(q)|| over q on the singular set (each factor = 0), by multi-start SLSQP."""
+    state = fl.state
+    s_of_q = numeric_function(list(fl.coordinates), state, values)
+    rng = np.random.default_rng(seed)
+    best = np.inf
+    for factor in fl.singular_set:
+        f = numeric_function([factor], state, values)
+        for _ in range(starts):
+            q0 = rng.uniform(-2.0, 2.0, size=len(state))
+            res = minimize(lambda q: float(np.sum(s_of_q(*q) ** 2)), q0, method="SLSQP",
+                           constraints=[{"type": "eq", "fun": lambda q: f(*q)[0]}],
+                           options={"maxiter": 200, "ftol": 1e-14})
+            if res.success and abs(f(*res.x)[0]) < 1e-9:
+                best = min(best, float(np.sqrt(res.fun)))
+    return best
+
+
+def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99,
+                         a: float = 1.0) -> RegionOfAttraction:
+    """The certified set S of 3.3.2 for gains K (1 x k) and L (k x 1), at ``values``."""
+    A = np.array(fl.A, dtype=float)
+    B = np.array(fl.B, dtype=float)
+    C = np.array(fl.C, dtype=float)
+    K = np.atleast_2d(np.asarray(K, dtype=float))
+    L = np.asarray(L, dtype=float).reshape(-1, 1)
+    k = A.shape[0]
+    # python-control's lyap(A, Q) solves A X + X A^T + Q = 0: pass the transpose
+    P = control.lyap((A - B @ K).T, np.eye(k))
+    R = control.lyap((A - L @ C).T, np.eye(k))
+    Q = K.T @ B.T @ P @ P @ B @ K
+    b = 1.01 * a * max(np.linalg.eigvalsh(Q).max(), 1e-12)
+    eps = min(a * np.linalg.eigvalsh(P).min(), b * np.linalg.eigvalsh(R).min())
+    d_bound = singular_distance(fl, values) / 2
+    d = d_fraction * d_bound
+    c = eps * d ** 2
+    s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
+
+    def V(q):
+        s = s_of_q(*q)
+        s_hat = np.zeros(k)
+        s_hat[0] = s[0]            # the estimate seeded with the measured output, as 3.4.1
+        e = s - s_hat
+        return a * s @ P @ s + b * e @ R @ e
+
+    bounds = {}
+    for i, name in enumerate(fl.state):
+        def excess(t, i=i):
+            q = np.zeros(len(fl.state))
+            q[i] = t
+            return V(q) - c
+        hi = 1.0
+        while excess(hi) < 0 and hi < 1e6:
+            hi *= 2
+        bounds[str(name)] = float(brentq(excess, 0.0, hi)) if excess(hi) > 0 else float(hi)
+    return RegionOfAttraction(float(d), float(d_bound), a, float(b), float(c), float(eps),
+                              P, R, bounds)
