@@ -23,7 +23,8 @@ from lie_reduce.design.feedback import FeedbackLinearization, NotLinearizable, f
 from lie_reduce.design.observers import (discrete_feedback, discretize, luenberger_lqg,
                                          state_feedback)
 from lie_reduce.design.options import DesignOptions, read_options
-from lie_reduce.design.roa import RegionOfAttraction, region_of_attraction
+from lie_reduce.design.roa import (RegionOfAttraction, empirical_bounds,
+                                   region_of_attraction)
 from lie_reduce.design.robust import RobustForm, robust_normal_form
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction import Reduction, reduce
@@ -47,8 +48,16 @@ class Design:
     L: np.ndarray
     discrete: dict                  # step, Ad, Bd, Cd, K, L
     region: RegionOfAttraction
+    empirical: dict | None          # coordinate -> largest |q_i| alone that converged in sims
     robust: RobustForm | None
     routh: object | None            # the Routh-Hurwitz analysis (routh_hurwitz.py)
+
+    @property
+    def certificate_consistent(self) -> bool | None:
+        """The certified bounds lie inside the empirical ones (else the certificate is wrong)."""
+        if self.empirical is None:
+            return None
+        return all(self.region.bounds[c] <= self.empirical[c] for c in self.empirical)
 
     def to_json(self) -> dict:
         fl = self.linearization.to_json(self.input_name)
@@ -66,7 +75,9 @@ class Design:
                               "s_limit": self.options.s_limit,
                               "discrete": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                            for k, v in self.discrete.items()}},
-               "region_of_attraction": self.region.to_json()}
+               "region_of_attraction": {**self.region.to_json(),
+                                        "empirical": self.empirical,
+                                        "consistent": self.certificate_consistent}}
         if self.routh is not None:
             out["routh_hurwitz"] = self.routh.to_json()
         if self.robust is not None:
@@ -156,10 +167,15 @@ def design(spec) -> Design:
                 "Cd": np.asarray(model.Cd), "K": np.atleast_2d(Kd.K),
                 "L": np.asarray(obs.Ld).reshape(-1, 1)}
     region = region_of_attraction(fl, K, L, values)
+    empirical = None
+    if fl.inverse is not None:
+        slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
+        empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)
     robust, routh = None, None
     if options.uncertain is not None:
         robust, routh = _robust(spec, options, state, drift, field, h)
-    return Design(red, options, name, fl, values, K, L, discrete, region, robust, routh)
+    return Design(red, options, name, fl, values, K, L, discrete, region, empirical, robust,
+                  routh)
 
 
 def _robust(spec, options, state, drift, field, h):

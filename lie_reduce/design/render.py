@@ -30,6 +30,11 @@ def design_text(d) -> str:
     out.append(f"region of attraction (3.3.2)  d = {roa.d:.6g} (bound {roa.d_bound:.6g} from the "
                f"singular set), c = {roa.c:.4g}, a = {roa.a:g}, b = {roa.b:.4g}")
     out.append("  certified alone: " + ", ".join(f"|{k}| <= {v:.4g}" for k, v in roa.bounds.items()))
+    if d.empirical is not None:
+        out.append("  converged in simulation alone: "
+                   + ", ".join(f"|{k}| <= {v:.4g}" for k, v in d.empirical.items())
+                   + ("  (certificate inside: consistent)" if d.certificate_consistent
+                      else "  (CERTIFIED SET EXCEEDS WHAT CONVERGES: the certificate is wrong)"))
     if d.routh is not None:
         out.append(d.routh.text())
     return "\n".join(out)

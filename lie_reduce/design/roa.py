@@ -95,3 +95,82 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99,
         bounds[str(name)] = float(brentq(excess, 0.0, hi)) if excess(hi) > 0 else float(hi)
     return RegionOfAttraction(float(d), float(d_bound), a, float(b), float(c), float(eps),
                               P, R, bounds)
+
+
+class ClosedLoop:
+    """The observer-based closed loop of 3.3 as an ODE in (q, s_hat), numeric.
+
+    Plant dq/dt = f(q) + g(q) u; Luenberger observer on s (3.8) driven by y = h(q) = s1; the
+    input from nu = -K s_hat through the inverse maps at q_hat = q(s_hat) (3.9).
+    """
+
+    def __init__(self, fl, system, K, L, values):
+        from lie_reduce.bridge import numeric_function
+        if fl.inverse is None:
+            raise ValueError("the closed loop needs the inverse map q(s)")
+        self.n, self.k = len(fl.state), fl.relative_degree
+        self.f = numeric_function(list(system[0]), fl.state, values)
+        self.g = numeric_function(list(system[1]), fl.state, values)
+        self.s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
+        self.inverse = numeric_function(list(fl.inverse), fl.s_symbols, values)
+        self.ab = numeric_function(list(fl.nu_terms), fl.state, values)
+        self.A = np.array(fl.A, dtype=float)
+        self.B = np.array(fl.B, dtype=float).ravel()
+        self.C = np.array(fl.C, dtype=float).ravel()
+        self.K = np.asarray(K, dtype=float).ravel()
+        self.L = np.asarray(L, dtype=float).ravel()
+
+    def rhs(self, _t, z):
+        q, s_hat = z[:self.n], z[self.n:]
+        a_hat, b_hat = self.ab(*self.inverse(*s_hat))
+        nu = -self.K @ s_hat
+        y = self.s_of_q(*q)[0]
+        return np.concatenate([self.f(*q) + self.g(*q) * (nu - a_hat) / b_hat,
+                               self.A @ s_hat + self.B * nu + self.L * (y - self.C @ s_hat)])
+
+    def seeded(self, q0):
+        """The estimate seeded with the measured output and zeros, as in 3.4.1."""
+        s_hat0 = np.zeros(self.k)
+        s_hat0[0] = self.s_of_q(*q0)[0]
+        return s_hat0
+
+    def final_s(self, q0, horizon: float, s_hat0=None):
+        """||s|| at the end of a simulation from q0, or inf if it failed or hit a singularity."""
+        from scipy.integrate import solve_ivp
+        s_hat0 = self.seeded(q0) if s_hat0 is None else s_hat0
+        with np.errstate(all="ignore"):
+            try:
+                sol = solve_ivp(self.rhs, (0, horizon), np.concatenate([q0, s_hat0]),
+                                rtol=1e-8, atol=1e-11)
+            except (ValueError, ZeroDivisionError):
+                return np.inf
+        if not sol.success or not np.all(np.isfinite(sol.y)):
+            return np.inf
+        return float(np.linalg.norm(self.s_of_q(*sol.y[:self.n, -1])))
+
+
+def empirical_bounds(fl, system, K, L, values, horizon: float, tol: float = 1e-3,
+                     steps: int = 12) -> dict:
+    """Largest |q_i| alone (others zero, estimate seeded as 3.4.1) from which the simulated
+    closed loop converges: ||s|| falls below ``tol`` of its start by ``horizon``, with no
+    singularity on the way. ``system`` is (drift, input_field) in the state of ``fl``.
+    """
+    loop = ClosedLoop(fl, system, K, L, values)
+    n = loop.n
+
+    def converges(i, t) -> bool:
+        q = np.zeros(n)
+        q[i] = t
+        start = max(float(np.linalg.norm(loop.s_of_q(*q))), 1e-6)
+        return loop.final_s(q, horizon) <= tol * start
+
+    bounds = {}
+    for i, name in enumerate(fl.state):
+        lo, hi = 0.0, 1.0
+        while converges(i, hi) and hi < 1e4:
+            lo, hi = hi, hi * 2
+        for _ in range(steps):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if converges(i, mid) else (lo, mid)
+        bounds[str(name)] = lo
+    return bounds

@@ -1,0 +1,157 @@
+"""The design stage on the thesis's planar needle (Chapter 3) and on bad design specs."""
+import functools
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import lie_reduce
+from lie_reduce.__main__ import main
+from lie_reduce.design.roa import ClosedLoop
+
+x, beta, gamma, kappa, w = sp.symbols("x beta gamma kappa w", real=True)
+KAPPA = 1 / 122
+
+
+@functools.cache
+def planar():
+    return lie_reduce.design("derivations/needle_planar.yaml")
+
+
+def same(a, b):
+    return sp.simplify(sp.sympify(a) - sp.sympify(b)) == 0
+
+
+def test_relative_degree_and_coordinates_are_3_5():
+    fl = planar().linearization
+    assert fl.state == (x, beta, gamma)
+    assert fl.relative_degree == 3
+    expected = (x, sp.sin(beta), kappa * sp.cos(beta) * sp.sin(gamma))
+    assert all(same(s, e) for s, e in zip(fl.coordinates, expected))
+
+
+def test_input_transform_is_3_6():
+    a, b = planar().linearization.nu_terms
+    assert same(a, -kappa ** 2 * sp.sin(beta))
+    assert same(b, kappa * sp.cos(beta) * sp.cos(gamma))
+
+
+def test_singular_set_is_cos_beta_cos_gamma():
+    singular = planar().linearization.singular_set
+    assert same(sp.Mul(*singular) ** 2, (sp.cos(beta) * sp.cos(gamma)) ** 2)
+
+
+def test_linear_model_is_3_7():
+    fl = planar().linearization
+    assert fl.A == sp.Matrix([[0, 1, 0], [0, 0, 1], [0, 0, 0]])
+    assert fl.B == sp.Matrix([0, 0, 1]) and fl.C == sp.Matrix([[1, 0, 0]])
+    assert fl.controllable and fl.observable
+
+
+def test_inverse_map_inverts_s_numerically():
+    from lie_reduce.bridge import numeric_function
+    fl = planar().linearization
+    values = {kappa: KAPPA}
+    s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
+    q_of_s = numeric_function(list(fl.inverse), fl.s_symbols, values)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        q = rng.uniform([-5, -1.2, -1.2], [5, 1.2, 1.2])
+        assert np.allclose(q_of_s(*s_of_q(*q)), q, atol=1e-9)
+
+
+def test_lie_derivatives_chain_numerically():
+    """ds/dl along the reduced system equals A s + B nu, by finite differences of (3.4)."""
+    from lie_reduce.bridge import numeric_function
+    d = planar()
+    fl, chart = d.linearization, d.reduction.chart
+    values = {kappa: KAPPA}
+    f = numeric_function(list(chart.drift), fl.state, values)
+    g = numeric_function(list(chart.inputs["w"]), fl.state, values)
+    s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
+    ab = numeric_function(list(fl.nu_terms), fl.state, values)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q, u, h = rng.uniform(-1, 1, 3), rng.uniform(-0.3, 0.3), 1e-6
+        dq = f(*q) + g(*q) * u
+        ds = (s_of_q(*(q + h * dq)) - s_of_q(*(q - h * dq))) / (2 * h)
+        s = s_of_q(*q)
+        a, b = ab(*q)
+        expected = np.array([s[1], s[2], a + b * u])
+        assert np.allclose(ds, expected, rtol=1e-6, atol=1e-10)
+
+
+def test_gains_place_the_requested_poles():
+    d = planar()
+    A, B = np.array(d.linearization.A, dtype=float), np.array(d.linearization.B, dtype=float)
+    poles = np.sort(np.linalg.eigvals(A - B @ d.K).real)
+    assert np.allclose(poles, np.sort([-12 * KAPPA, -13 * KAPPA, -14 * KAPPA]), rtol=1e-6)
+    Ad = np.array(d.discrete["Ad"])
+    Bd = np.array(d.discrete["Bd"])
+    assert np.all(np.abs(np.linalg.eigvals(Ad - Bd @ np.array(d.discrete["K"]))) < 1)
+
+
+def test_d_is_derived_from_the_singular_set():
+    """The ball ||s|| <= 2d must avoid cos(gamma) = 0, where |s3| = kappa cos(beta): so
+    2d <= min(1, kappa). (The thesis writes min(1, 1/kappa); the verified bound is kappa.)"""
+    region = planar().region
+    assert region.d_bound == pytest.approx(min(1, KAPPA) / 2, rel=1e-6)
+    assert region.d < region.d_bound
+    assert region.b > region.a * np.linalg.eigvalsh(
+        planar().K.T @ np.array([[0], [0], [1.0]]).T @ region.P @ region.P
+        @ np.array([[0], [0], [1.0]]) @ planar().K).max()
+
+
+def test_certificate_inside_the_empirical_region():
+    d = planar()
+    assert d.certificate_consistent
+    for name, bound in d.region.bounds.items():
+        assert 0 < bound <= d.empirical[name]
+
+
+def test_closed_loop_from_inside_the_certified_set_converges():
+    d = planar()
+    fl, region = d.linearization, d.region
+    loop = ClosedLoop(fl, (d.reduction.chart.drift, d.reduction.chart.inputs["w"]), d.K, d.L,
+                      d.values)
+    rng = np.random.default_rng(2)
+    started = 0
+    while started < 8:
+        q0 = rng.uniform(-1, 1, 3) * np.array(list(region.bounds.values()))
+        s0 = loop.s_of_q(*q0)
+        e0 = s0 - loop.seeded(q0)
+        V = region.a * s0 @ region.P @ s0 + region.b * e0 @ region.R @ e0
+        if V > region.c:
+            continue
+        started += 1
+        assert loop.final_s(q0, horizon=300.0) <= 1e-3 * np.linalg.norm(s0) + 1e-12
+
+
+def test_design_cli_json(capsys):
+    assert main(["design", "derivations/needle_planar.yaml", "--json"]) == 0
+    import json
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["feedback_linearization"]["relative_degree"] == 3
+    assert doc["region_of_attraction"]["consistent"] is True
+
+
+@pytest.mark.parametrize("patch, match", [
+    ({"output": None}, "needs one 'output:'"),
+    ({"design": "  poles: [-1, -2]\n"}, "has 2 poles"),
+    ({"design": "  pols: [-1, -2, -3]\n"}, "unknown field 'pols'"),
+    ({"design": "  poles: [-1, 2, -3]\n"}, "must be negative"),
+    ({"design": "  observer: magic\n"}, "unknown observer"),
+])
+def test_bad_design_specs(tmp_path, patch, match, capsys):
+    text = open("derivations/needle_planar.yaml").read()
+    head, _design = text.split("design:\n")
+    if patch.get("output", 1) is None:
+        head = head.replace("output: p[0]", "")
+        body = _design
+    else:
+        body = patch["design"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(head + "design:\n" + body)
+    assert main(["design", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and match in err
