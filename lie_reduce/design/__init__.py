@@ -23,7 +23,7 @@ from lie_reduce.design.feedback import FeedbackLinearization, NotLinearizable, f
 from lie_reduce.design.observers import (discrete_feedback, discretize, luenberger_lqg,
                                          state_feedback)
 from lie_reduce.design.options import DesignOptions, read_options
-from lie_reduce.design.roa import (RegionOfAttraction, empirical_bounds,
+from lie_reduce.design.roa import (RegionOfAttraction, best_scaled_region, empirical_bounds,
                                    region_of_attraction)
 from lie_reduce.design.robust import RobustForm, robust_normal_form
 from lie_reduce.errors import SpecError
@@ -47,7 +47,8 @@ class Design:
     K: np.ndarray
     L: np.ndarray
     discrete: dict                  # step, Ad, Bd, Cd, K, L
-    region: RegionOfAttraction
+    region: RegionOfAttraction      # the thesis's analysis in s
+    scaled_region: RegionOfAttraction   # the same in T s, T chosen to enlarge the set
     empirical: dict | None          # coordinate -> largest |q_i| alone that converged in sims
     robust: RobustForm | None
     routh: object | None            # the Routh-Hurwitz analysis (routh_hurwitz.py)
@@ -57,7 +58,8 @@ class Design:
         """The certified bounds lie inside the empirical ones (else the certificate is wrong)."""
         if self.empirical is None:
             return None
-        return all(self.region.bounds[c] <= self.empirical[c] for c in self.empirical)
+        return all(r.bounds[c] <= self.empirical[c] for c in self.empirical
+                   for r in (self.region, self.scaled_region))
 
     def to_json(self) -> dict:
         fl = self.linearization.to_json(self.input_name)
@@ -76,6 +78,7 @@ class Design:
                               "discrete": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                            for k, v in self.discrete.items()}},
                "region_of_attraction": {**self.region.to_json(),
+                                        "scaled": self.scaled_region.to_json(),
                                         "empirical": self.empirical,
                                         "consistent": self.certificate_consistent}}
         if self.routh is not None:
@@ -167,15 +170,16 @@ def design(spec) -> Design:
                 "Cd": np.asarray(model.Cd), "K": np.atleast_2d(Kd.K),
                 "L": np.asarray(obs.Ld).reshape(-1, 1)}
     region = region_of_attraction(fl, K, L, values)
+    slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
     empirical = None
     if fl.inverse is not None:
-        slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
         empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)
+    scaled = best_scaled_region(fl, K, L, values, slowest, empirical)
     robust, routh = None, None
     if options.uncertain is not None:
         robust, routh = _robust(spec, options, state, drift, field, h)
-    return Design(red, options, name, fl, values, K, L, discrete, region, empirical, robust,
-                  routh)
+    return Design(red, options, name, fl, values, K, L, discrete, region, scaled, empirical,
+                  robust, routh)
 
 
 def _robust(spec, options, state, drift, field, h):

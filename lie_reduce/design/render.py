@@ -30,6 +30,10 @@ def design_text(d) -> str:
     out.append(f"region of attraction (3.3.2)  d = {roa.d:.6g} (bound {roa.d_bound:.6g} from the "
                f"singular set), c = {roa.c:.4g}, a = {roa.a:g}, b = {roa.b:.4g}")
     out.append("  certified alone: " + ", ".join(f"|{k}| <= {v:.4g}" for k, v in roa.bounds.items()))
+    sc = d.scaled_region
+    out.append(f"  in T s, T = diag({', '.join(f'{t:.4g}' for t in sc.scale)}): d = {sc.d:.4g}, "
+               f"c = {sc.c:.4g}; certified alone: "
+               + ", ".join(f"|{k}| <= {v:.4g}" for k, v in sc.bounds.items()))
     if d.empirical is not None:
         out.append("  converged in simulation alone: "
                    + ", ".join(f"|{k}| <= {v:.4g}" for k, v in d.empirical.items())

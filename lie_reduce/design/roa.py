@@ -31,24 +31,26 @@ class RegionOfAttraction:
     P: np.ndarray
     R: np.ndarray
     bounds: dict                # coordinate -> largest |q_i| alone that starts in S
+    scale: tuple                # T = diag(scale): the analysis is in T s (1s: the thesis's s)
 
     def to_json(self) -> dict:
         return {"d": self.d, "d_bound": self.d_bound, "a": self.a, "b": self.b, "c": self.c,
                 "epsilon": self.epsilon, "P": self.P.tolist(), "R": self.R.tolist(),
-                "bounds": self.bounds}
+                "bounds": self.bounds, "scale": list(self.scale)}
 
 
-def singular_distance(fl, values: dict, starts: int = 24, seed: int = 0) -> float:
-    """min ||s(q)|| over q on the singular set (each factor = 0), by multi-start SLSQP."""
+def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int = 0) -> float:
+    """min ||T s(q)|| over q on the singular set (each factor = 0), by multi-start SLSQP."""
     state = fl.state
     s_of_q = numeric_function(list(fl.coordinates), state, values)
+    T = np.ones(fl.relative_degree) if scale is None else np.asarray(scale, dtype=float)
     rng = np.random.default_rng(seed)
     best = np.inf
     for factor in fl.singular_set:
         f = numeric_function([factor], state, values)
         for _ in range(starts):
             q0 = rng.uniform(-2.0, 2.0, size=len(state))
-            res = minimize(lambda q: float(np.sum(s_of_q(*q) ** 2)), q0, method="SLSQP",
+            res = minimize(lambda q: float(np.sum((T * s_of_q(*q)) ** 2)), q0, method="SLSQP",
                            constraints=[{"type": "eq", "fun": lambda q: f(*q)[0]}],
                            options={"maxiter": 200, "ftol": 1e-14})
             if res.success and abs(f(*res.x)[0]) < 1e-9:
@@ -56,31 +58,38 @@ def singular_distance(fl, values: dict, starts: int = 24, seed: int = 0) -> floa
     return best
 
 
-def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99,
-                         a: float = 1.0) -> RegionOfAttraction:
-    """The certified set S of 3.3.2 for gains K (1 x k) and L (k x 1), at ``values``."""
-    A = np.array(fl.A, dtype=float)
-    B = np.array(fl.B, dtype=float)
-    C = np.array(fl.C, dtype=float)
-    K = np.atleast_2d(np.asarray(K, dtype=float))
-    L = np.asarray(L, dtype=float).reshape(-1, 1)
-    k = A.shape[0]
+def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: float = 1.0,
+                         scale=None, starts: int = 24) -> RegionOfAttraction:
+    """The certified set S of 3.3.2 for gains K (1 x k) and L (k x 1), at ``values``.
+
+    With ``scale`` the same argument runs in the coordinates T s, T = diag(scale): a change of
+    coordinates of the linear closed loop (A -> T A T^-1, B -> T B, C -> C T^-1, K -> K T^-1,
+    L -> T L), so the certificate is as rigorous, but the ball ||T s|| <= 2d no longer mixes
+    millimetres with radians per millimetre.
+    """
+    k = fl.relative_degree
+    T = np.ones(k) if scale is None else np.asarray(scale, dtype=float)
+    Ti = np.diag(1 / T)
+    A = np.diag(T) @ np.array(fl.A, dtype=float) @ Ti
+    B = np.diag(T) @ np.array(fl.B, dtype=float)
+    C = np.array(fl.C, dtype=float) @ Ti
+    K = np.atleast_2d(np.asarray(K, dtype=float)) @ Ti
+    L = np.diag(T) @ np.asarray(L, dtype=float).reshape(-1, 1)
     # python-control's lyap(A, Q) solves A X + X A^T + Q = 0: pass the transpose
     P = control.lyap((A - B @ K).T, np.eye(k))
     R = control.lyap((A - L @ C).T, np.eye(k))
     Q = K.T @ B.T @ P @ P @ B @ K
     b = 1.01 * a * max(np.linalg.eigvalsh(Q).max(), 1e-12)
     eps = min(a * np.linalg.eigvalsh(P).min(), b * np.linalg.eigvalsh(R).min())
-    d_bound = singular_distance(fl, values) / 2
+    d_bound = singular_distance(fl, values, T, starts=starts) / 2
     d = d_fraction * d_bound
     c = eps * d ** 2
     s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
 
     def V(q):
-        s = s_of_q(*q)
-        s_hat = np.zeros(k)
-        s_hat[0] = s[0]            # the estimate seeded with the measured output, as 3.4.1
-        e = s - s_hat
+        s = T * s_of_q(*q)
+        e = s.copy()
+        e[0] = 0.0                 # the estimate seeded with the measured output, as 3.4.1
         return a * s @ P @ s + b * e @ R @ e
 
     bounds = {}
@@ -94,7 +103,25 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99,
             hi *= 2
         bounds[str(name)] = float(brentq(excess, 0.0, hi)) if excess(hi) > 0 else float(hi)
     return RegionOfAttraction(float(d), float(d_bound), a, float(b), float(c), float(eps),
-                              P, R, bounds)
+                              P, R, bounds, tuple(float(t) for t in T))
+
+
+def best_scaled_region(fl, K, L, values, rate: float, reference: dict | None = None):
+    """The certificate in T s with T = diag(1, 1/w, ..., 1/w^(k-1)), the rate w chosen on a
+    log grid around ``rate`` to make the certified bounds largest (relative to ``reference``,
+    the empirical bounds, when given). Each candidate is a valid certificate; we keep one.
+    """
+    k = fl.relative_degree
+    best, best_score = None, -np.inf
+    for w in rate * np.logspace(-2, 2, 17):
+        scale = [w ** -j for j in range(k)]
+        region = region_of_attraction(fl, K, L, values, scale=scale, starts=6)
+        ratios = [region.bounds[c] / (reference[c] if reference else 1.0)
+                  for c in region.bounds]
+        score = float(np.sum(np.log(np.maximum(ratios, 1e-300))))
+        if score > best_score:
+            best, best_score = scale, score
+    return region_of_attraction(fl, K, L, values, scale=best)
 
 
 class ClosedLoop:
