@@ -24,7 +24,8 @@ import sympy as sp
 def _substituted(exprs, values: Mapping):
     values = {sp.Symbol(k, real=True) if isinstance(k, str) else k: v
               for k, v in (values or {}).items()}
-    return [sp.sympify(e).xreplace(values) for e in exprs]
+    # sympify again: xreplace of a bare parameter returns the plain float itself
+    return [sp.sympify(sp.sympify(e).xreplace(values)) for e in exprs]
 
 
 def numeric_function(exprs: Sequence, args: Sequence, values: Mapping | None = None

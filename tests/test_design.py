@@ -155,3 +155,53 @@ def test_bad_design_specs(tmp_path, patch, match, capsys):
     assert main(["design", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and match in err
+
+
+@functools.cache
+def robust():
+    return lie_reduce.design("derivations/needle_robust.yaml")
+
+
+def test_robust_coordinates_are_3_10_and_3_11():
+    form = robust().robust
+    expected = (x, sp.sin(beta), sp.cos(beta) * sp.sin(gamma))
+    assert all(same(s, e) for s, e in zip(form.coordinates, expected))
+    assert form.A == sp.Matrix([[0, 1, 0], [0, 0, kappa], [0, -kappa, 0]])
+    assert same(form.nu, sp.cos(beta) * sp.cos(gamma) * sp.Symbol("u"))
+
+
+def test_robust_polynomial_is_3_12():
+    form = robust().robust
+    lam = form.variable
+    K1, K2, K3 = form.gains
+    assert sp.expand(form.polynomial - (lam ** 3 + K3 * lam ** 2 + (kappa ** 2 + K2 * kappa) * lam
+                                        + K1 * kappa)) == 0
+
+
+def test_conditions_are_equivalent_to_3_13_for_positive_kappa():
+    analysis = robust().routh
+    K1, K2, K3 = analysis.form.gains
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        k1, k2, k3 = rng.uniform(-2, 2, 3)
+        kap = rng.uniform(1e-3, 2)
+        values = {K1: k1, K2: k2, K3: k3, kappa: kap}
+        ours = all(bool(c.xreplace(values)) for c in analysis.conditions)
+        thesis = k1 > 0 and k3 > 0 and k2 > k1 / k3 - kap
+        assert ours == thesis
+
+
+def test_spec_gains_are_certified_and_region_binds_at_the_smallest_kappa():
+    """(3.13) is hardest at the smallest kappa: the thesis's 'kappa <- kappa_max' is wrong."""
+    from lie_reduce.design.robust_gains import certify
+    analysis = robust().routh
+    assert analysis.certificate.certified
+    K1, K2, K3 = analysis.form.gains
+    low, high = analysis.interval
+    # satisfies (3.13) at kappa_max but not at kappa_min
+    gains = {K1: 1.0, K2: 1.0 - (low + high) / 2, K3: 1.0}
+    bounds = (sp.Rational(2, 305), sp.Rational(3, 305))
+    cert = certify(analysis.conditions, kappa, bounds, gains)
+    assert not cert.certified
+    assert low <= cert.failing_value < (low + high) / 2
+    assert not analysis.region.contains(gains)

@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 from typing import Mapping, Sequence
 
 import casadi
-import control
+from lie_reduce.design._control import control
 import numpy as np
 import scipy.linalg
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
+from lie_reduce.design._control import control
 import numpy as np
 from scipy.optimize import brentq, minimize
 

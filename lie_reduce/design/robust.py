@@ -115,7 +115,7 @@ def robust_normal_form(state, drift, input_field, output, parameter) -> RobustFo
     C = sp.zeros(1, k)
     C[0] = 1
     gains = tuple(sp.Symbol(f"K{i + 1}", real=True) for i in range(k))
-    lam = sp.Symbol("lambda")
+    lam = sp.Symbol("lam")   # not "lambda": a Python keyword, which sympy.sympify rejects
     K = sp.Matrix([list(gains)])
     poly = sp.expand((lam * sp.eye(k) - (A - B * K)).det())
     return RobustForm(parameter, tuple(sbar), A, B, C, b * sp.Symbol("u"), gains, poly, lam)

@@ -33,13 +33,13 @@ class SamplePoints:
     @classmethod
     def make(cls, group, parameters, count: int, seed: int = 1) -> "SamplePoints":
         rng = random.Random(seed + 7)
-        out = []
-        for point in rational_points(group, count, seed=seed):
-            # generic parameter values: avoid small integers that could hit special cases
-            values = {s: sp.Rational(rng.randint(101, 997), rng.randint(37, 211))
-                      for s in parameters}
-            out.append({**point, **values})
-        return cls(tuple(out))
+        # one generic value per parameter, the same at every point: a function of the
+        # parameters alone (cx**2 + cy**2) must stay a constant across the points; values
+        # avoid small integers that could hit special cases
+        values = {s: sp.Rational(rng.randint(101, 997), rng.randint(37, 211))
+                  for s in parameters}
+        return cls(tuple({**point, **values}
+                         for point in rational_points(group, count, seed=seed)))
 
     def values(self, expr) -> list:
         """Exact rational values of ``expr`` at every point.

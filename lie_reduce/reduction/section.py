@@ -111,8 +111,10 @@ def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
             p = (A.T * gram.inv() * sp.Matrix(rhs)).applyfunc(sp.cancel)
     element = sp.ImmutableMatrix(group.from_rotation_translation(R, p) if group.has_translation
                                  else R)
-    singular = sorted({f for e in element for f in sp.factor_list(sp.denom(sp.together(e)))[1]
-                       for f in [f[0]] if f.free_symbols}, key=sp.default_sort_key)
+    # a factor of the parameters alone (m**2 + 1) vanishes nowhere on B: it excludes nothing
+    coords = set(base.coordinates)
+    singular = sorted({f for e in element for f, _m in sp.factor_list(sp.denom(sp.together(e)))[1]
+                       if f.free_symbols & coords}, key=sp.default_sort_key)
     verified = _verify(element, group, base)
     return Section(element, tuple(singular), verified)
 

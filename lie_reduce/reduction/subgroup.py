@@ -160,8 +160,8 @@ def _describe_coupled(basis, group) -> str:
             words.append(f"translation along ({', '.join(map(str, v))})")
             continue
         if n == 2:
-            # v = -w J q for a rotation about the point q
-            q = sp.Matrix([v[1], -v[0]]) / w[0]
+            # the field w J (x - q) has v = -w J q at the origin, so q = J v / w
+            q = sp.Matrix([-v[1], v[0]]) / w[0]
             words.append(f"rotation about the point ({', '.join(map(str, q))})")
             continue
         w2 = (w.T * w)[0]
