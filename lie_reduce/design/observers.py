@@ -22,7 +22,6 @@ from typing import Mapping, Sequence
 import casadi
 from lie_reduce.design._control import control
 import numpy as np
-import scipy.linalg
 
 from lie_reduce.bridge import casadi_function
 
@@ -89,6 +88,12 @@ class ObserverGains(_Json):
 
     def __iter__(self):
         return iter((self.L, self.Ld))
+
+
+def _linalg():
+    """scipy.linalg, loaded on first use (it is slow to import and only design needs it)."""
+    import scipy.linalg
+    return scipy.linalg
 
 
 def _mat(a) -> np.ndarray:
@@ -173,7 +178,7 @@ def discrete_feedback(Ad, Bd, poles_continuous: Sequence | None = None,
 def _van_loan(A, Qc, step):
     """Covariance ``int_0^step e^{At} Qc e^{A't} dt`` added by white noise over one sample."""
     n = A.shape[0]
-    M = scipy.linalg.expm(np.block([[-A, Qc], [np.zeros((n, n)), A.T]]) * step)
+    M = _linalg().expm(np.block([[-A, Qc], [np.zeros((n, n)), A.T]]) * step)
     Qd = M[n:, n:].T @ M[:n, n:]  # e^{A step} times the upper-right block
     return (Qd + Qd.T) / 2
 

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 from lie_reduce.design._control import control
 import numpy as np
-from scipy.optimize import brentq, minimize
 
 from lie_reduce.bridge import numeric_function
 
@@ -41,6 +40,7 @@ class RegionOfAttraction:
 
 def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int = 0) -> float:
     """min ||T s(q)|| over q on the singular set (each factor = 0), by multi-start SLSQP."""
+    from scipy.optimize import minimize   # here, not at import: scipy.optimize is slow to load
     state = fl.state
     s_of_q = numeric_function(list(fl.coordinates), state, values)
     T = np.ones(fl.relative_degree) if scale is None else np.asarray(scale, dtype=float)
@@ -67,6 +67,7 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: fl
     L -> T L), so the certificate is as rigorous, but the ball ||T s|| <= 2d no longer mixes
     millimetres with radians per millimetre.
     """
+    from scipy.optimize import brentq
     k = fl.relative_degree
     T = np.ones(k) if scale is None else np.asarray(scale, dtype=float)
     Ti = np.diag(1 / T)

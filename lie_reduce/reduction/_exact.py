@@ -12,6 +12,7 @@ import random
 from functools import lru_cache, reduce
 
 import sympy as sp
+from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 #: quaternion / half-angle parameters of the rational parametrisation of SO(n)
@@ -86,6 +87,13 @@ def vanishes_on_group(expr, group) -> bool | None:
     expr = sp.sympify(expr)
     if expr == 0:
         return True
+    # opaque parameter expressions (sqrt(rho**2 - 1/kappa**2)) as plain symbols first: an
+    # identity in independent symbols holds for every value, and expands much faster
+    opaque = {x for x in sp.preorder_traversal(expr) if _is_opaque(x) and x.free_symbols}
+    if opaque:
+        plain = expr.xreplace({x: sp.Dummy() for x in opaque})
+        if vanishes_on_group(plain, group):
+            return True
     substituted = expr.xreplace(_parametrisation(group))
     numerator = sp.expand(sp.numer(sp.together(substituted)))
     if numerator == 0:
@@ -118,6 +126,11 @@ def _domain_matrix(matrix):
     proven afterwards anyway.)
     """
     matrix = sp.Matrix(matrix)
+    rows = matrix.tolist()
+    if all(x.is_Rational for row in rows for x in row):
+        # the common case (sampled values): build over QQ directly, skipping domain detection
+        rows = [[QQ(int(x.p), int(x.q)) for x in row] for row in rows]
+        return DomainMatrix(rows, matrix.shape, QQ), {}
     opaque = set()
     for entry in matrix:
         opaque |= {x for x in sp.preorder_traversal(entry) if _is_opaque(x)}
@@ -142,6 +155,22 @@ def nullspace(matrix: sp.Matrix) -> list:
     dm, back = _domain_matrix(matrix)
     ns = _back(dm.nullspace().to_Matrix(), back)
     return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
+
+
+def sparse_nullspace(entries: dict, shape: tuple) -> list:
+    """``nullspace`` of the matrix given as {(row, col): value}, built sparse over QQ when
+    every value is rational (the formal invariants of a parameter-free subgroup)."""
+    values = [sp.sympify(v) for v in entries.values()]
+    if all(v.is_Rational for v in values):
+        rows: dict = {}
+        for (i, j), v in zip(entries, values):
+            rows.setdefault(i, {})[j] = QQ(int(v.p), int(v.q))
+        ns = DomainMatrix(rows, shape, QQ).nullspace().to_Matrix()
+        return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
+    M = sp.zeros(*shape)
+    for (i, j), v in zip(entries, values):
+        M[i, j] = v
+    return nullspace(M)
 
 
 def rank(matrix: sp.Matrix) -> int:

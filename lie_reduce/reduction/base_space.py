@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction._exact import group_symbols, nullspace, rank
+from lie_reduce.reduction._exact import group_symbols, nullspace, rank, sparse_nullspace
 from lie_reduce.reduction._sampled import (SamplePoints, in_span, independent_subset,
                                            monomial_products)
 from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
@@ -89,22 +89,46 @@ def _formal_invariants(group, subgroup: Subgroup, degree: int) -> list:
     symbols, _g = group_symbols(group)
     monos = [m for d in range(1, degree + 1)
              for m in sorted(sp.itermonomials(symbols, d, d), key=sp.default_sort_key)]
-    columns = []
-    for m in monos:
-        images = [sp.Poly(right_derivative(m, group, eta), *symbols) for eta in subgroup.basis]
-        columns.append(images)
-    # rows: (generator, output monomial); entries: coefficients of the image polynomials
-    keys = sorted({(k, mono) for col in columns for k, img in enumerate(col)
-                   for mono in img.as_dict()}, key=str)
-    index = {key: i for i, key in enumerate(keys)}
-    M = sp.zeros(len(keys), len(monos))
-    for j, col in enumerate(columns):
-        for k, img in enumerate(col):
-            for mono, coeff in img.as_dict().items():
-                M[index[(k, mono)], j] = coeff
+    # the image of each monomial under each generator, as {exponent tuple: coefficient}
+    gens = [sp.Poly(m, *symbols).monoms()[0] for m in monos]
+    images = [[_derive_monomial(exps, group, eta, symbols) for eta in subgroup.basis]
+              for exps in gens]
+    keys = sorted({(k, mono) for col in images for k, img in enumerate(col) for mono in img})
     if not keys:
         return list(monos)
-    return [sp.expand(sum(c * m for c, m in zip(v, monos))) for v in nullspace(M)]
+    index = {key: i for i, key in enumerate(keys)}
+    entries = {}
+    for j, col in enumerate(images):
+        for k, img in enumerate(col):
+            for mono, coeff in img.items():
+                entries[(index[(k, mono)], j)] = coeff
+    return [sp.expand(sum(c * m for c, m in zip(v, monos)))
+            for v in sparse_nullspace(entries, (len(keys), len(monos)))]
+
+
+def _derive_monomial(exps, group, eta, symbols) -> dict:
+    """The derivative of prod x_i^e_i along eta^ g, as {exponents: coefficient}.
+
+    Each rate of the field is linear (affine for p) in the entries, so this is a short sum;
+    done on exponent tuples it avoids building sympy expressions for every monomial.
+    """
+    from lie_reduce.reduction.subgroup import _velocity
+    index = {s: i for i, s in enumerate(symbols)}
+    out: dict = {}
+    for s, rate in _velocity(group, tuple(eta), "right"):
+        i = index[s]
+        if exps[i] == 0:
+            continue
+        base = list(exps)
+        base[i] -= 1
+        for term_exps, c in _linear_terms(rate, symbols):
+            mono = tuple(a + b for a, b in zip(base, term_exps))
+            out[mono] = out.get(mono, 0) + exps[i] * c
+    return {m: c for m, c in out.items() if c != 0}
+
+
+def _linear_terms(rate, symbols) -> list:
+    return list(sp.Poly(rate, *symbols).as_dict().items())
 
 
 def _complexity(expr, group) -> tuple:

@@ -34,7 +34,7 @@ def express_in_base(F, base: BaseSpace, group, max_degree: int = MAX_FIT_DEGREE)
     F = sp.expand(F)
     if F.free_symbols.isdisjoint(set(_group_syms(group))):
         return F                                # a constant: nothing to fit
-    for degree in range(1, max_degree + 1):
+    for degree in range(_lowest_degree(F, base, group), max_degree + 1):
         monos = [sp.Integer(1)] + monomial_products(list(base.coordinates), degree)
         samples = SamplePoints.make(group, (), len(monos) + 12, seed=11 + degree)
         rows, rhs = [], []
@@ -50,6 +50,14 @@ def express_in_base(F, base: BaseSpace, group, max_degree: int = MAX_FIT_DEGREE)
         if vanishes_on_group(back - F, group):
             return P
     raise NotInBase(f"{F} is not a polynomial of degree <= {max_degree} in r")
+
+
+def _lowest_degree(F, base: BaseSpace, group) -> int:
+    """P(pi(g)) has degree <= deg P * deg pi in g, so lower degrees of P cannot fit F."""
+    symbols = list(_group_syms(group))
+    if not F.is_polynomial(*symbols) or base.degree < 1:
+        return 1
+    return max(1, -(-sp.Poly(F, *symbols).total_degree() // (2 * base.degree)))
 
 
 def _group_syms(group):

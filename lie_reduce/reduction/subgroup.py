@@ -87,8 +87,7 @@ def task_subgroup(phi, group, samples: int = 0) -> Subgroup:
     count = samples or 3 * n_dim + 6
     for attempt in range(3):
         points = rational_points(group, count, seed=attempt)
-        rows = [[sp.nsimplify(ck.xreplace(pt)) if ck.free_symbols else ck for ck in c]
-                for pt in points]
+        rows = [[ck.xreplace(pt) for ck in c] for pt in points]   # exact already
         candidates = row_basis(nullspace(sp.Matrix(rows)))
         checks = [vanishes_on_group(sum(e * ck for e, ck in zip(eta, c)), group)
                   for eta in candidates]
