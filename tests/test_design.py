@@ -205,3 +205,19 @@ def test_spec_gains_are_certified_and_region_binds_at_the_smallest_kappa():
     assert not cert.certified
     assert low <= cert.failing_value < (low + high) / 2
     assert not analysis.region.contains(gains)
+
+
+@pytest.mark.parametrize("name", ["needle_planar", "needle_robust"])
+def test_shared_contract_check_design(name):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    contract = Path.cwd().parent / "shared" / "contract" / "check.py"
+    if not contract.exists():   # the workplace lays shared/ beside the checkout, also in CI
+        pytest.skip(f"no contract checker at {contract}")
+    env = {**os.environ,
+           "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    out = subprocess.run([sys.executable, str(contract), "design", f"derivations/{name}.yaml"],
+                         env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and "contract: ok" in out.stdout, out.stdout + out.stderr

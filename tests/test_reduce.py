@@ -8,7 +8,7 @@ elements), and then the reduced fields, controllers, Lyapunov rates and reconstr
 are compared symbolically after substituting t = t(r).
 
 Below: the CLI's JSON document, the shared contract checker, the degenerate cases of the issue
-(constant task, trivial H, projections from the spec), and strict xfails for the bugs found.
+(constant task, trivial H, projections from the spec), and regression tests for bugs found.
 """
 from __future__ import annotations
 
@@ -534,11 +534,16 @@ def test_cli_error_is_one_line(capsys, tmp_path):
     assert len(captured.err.strip().splitlines()) == 1 and "constant" in captured.err
 
 
-@pytest.mark.parametrize("name", WITH_CONTROLLER)
+CONTRACT = ROOT.parent / "shared" / "contract" / "check.py"
+
+
+@pytest.mark.parametrize("name", WITH_CONTROLLER + ["needle_planar"])
 def test_shared_contract_check(name):
+    if not CONTRACT.exists():   # the workplace lays shared/ beside the checkout, also in CI
+        pytest.skip(f"no contract checker at {CONTRACT}")
     env = {**os.environ,
            "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
-    out = subprocess.run([sys.executable, "../shared/contract/check.py", "reduce",
+    out = subprocess.run([sys.executable, str(CONTRACT), "reduce",
                           f"derivations/{name}.yaml"], cwd=ROOT, env=env, capture_output=True,
                          text=True, timeout=120)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -732,11 +737,6 @@ task: 3 - R[0, 0] - R[1, 1] - R[2, 2]
 """
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "LaSalle step: for the fully actuated SO(3) task phi = 3 - tr R (H trivial, r = the first two "
-    "rows of R) the controller is derived and certified, but controller.equilibria is empty: "
-    "the identity r = (1, 0, 0, 0, 1, 0) (phi = 0, u = 0 there) is missing, and the argument "
-    "says 'contains only the points none found'"))
 def test_fully_actuated_so3_finds_the_identity():
     red = lie_reduce.reduce(SO3_TRACE)
     assert red.controller is not None and red.controller.certified

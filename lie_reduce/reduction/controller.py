@@ -113,9 +113,9 @@ def design_controller(base: BaseSpace, reduced: ReducedSystem, phi_B, gain: sp.S
     certified = base.vanishes(rate - expected)
     if certified:
         rate = expected        # the rate as a sum of squares shows the sign at a glance
-    invariant, points = _lasalle(base, reduced, a, Ls, values)
+    invariant, points, exact = _lasalle(base, reduced, a, Ls, values)
     equilibria = tuple(_classify(p, closed, base, values, phi_B) for p in points)
-    argument = _argument(phi_B, rate, Ls, invariant, equilibria, base, certified)
+    argument = _argument(phi_B, rate, Ls, invariant, equilibria, base, certified, exact)
     return Controller(gain, controls, phi_B, rate, certified, tuple(invariant), equilibria,
                       argument)
 
@@ -141,8 +141,39 @@ def _lasalle(base, reduced, a, Ls, values):
         point = tuple(sp.nsimplify(sol.get(r, r)) for r in coords)
         if all(x.is_number and x.is_real for x in point) and point not in points:
             points.append(point)
+    exact = bool(points)
+    if not points:
+        points = _isolated_roots(system, coords)
     points.sort(key=lambda p: [float(x) for x in p], reverse=True)
-    return polys, points
+    return polys, points, exact
+
+
+def _isolated_roots(system, coords, starts: int = 60, seed: int = 0) -> list:
+    """Isolated real roots of a polynomial system, numerically (Levenberg-Marquardt from many
+    starts), for systems sympy's solve does not finish. Roots where the Jacobian is rank
+    deficient are dropped: they lie on a continuum, not at isolated points."""
+    from scipy.optimize import least_squares
+
+    from lie_reduce.bridge import numeric_function
+    if not system:
+        return []
+    f = numeric_function(system, coords)
+    jac = numeric_function(list(sp.Matrix(system).jacobian(coords)), coords)
+    m = len(coords)
+    rng = np.random.default_rng(seed)
+    found: list = []
+    for _ in range(starts):
+        res = least_squares(lambda z: f(*z), rng.normal(size=m), method="lm", xtol=1e-15,
+                            ftol=1e-15, gtol=1e-15, max_nfev=2000)
+        if np.max(np.abs(f(*res.x))) > 1e-10:
+            continue
+        J = jac(*res.x).reshape(len(system), m)
+        if np.linalg.matrix_rank(J, tol=1e-8) < m:
+            continue
+        if not any(np.allclose(res.x, q, atol=1e-7) for q in found):
+            found.append(res.x)
+    return [tuple(sp.Float(float(x), 15) if abs(x) > 1e-12 else sp.Integer(0) for x in q)
+            for q in found]
 
 
 def _classify(point, closed, base, values, phi_B) -> Equilibrium:
@@ -175,13 +206,17 @@ def _classify(point, closed, base, values, phi_B) -> Equilibrium:
     return Equilibrium(tuple(float(sp.N(x)) for x in point), point, tuple(eig), kind)
 
 
-def _argument(phi_B, rate, Ls, invariant, equilibria, base, certified) -> str:
+def _argument(phi_B, rate, Ls, invariant, equilibria, base, certified, exact=True) -> str:
     pts = ", ".join(f"({', '.join(f'{x:.6g}' for x in e.point)}) {e.stability}"
                     for e in equilibria) or "none found"
     return (f"V = phi_B = {phi_B} >= 0 is zero exactly on the task. Along the closed loop "
             f"dV/dt = {rate}" + (" <= 0 (proven on B). " if certified else ". ")
             + f"E = {{dV/dt = 0}} = {{{', '.join(f'{base.simplify(L)} = 0' for L in Ls)}}}. "
-            f"The largest invariant subset of E contains only the points {pts}. By LaSalle's "
+            + (f"The largest invariant subset of E contains only the points {pts}. "
+               if exact else
+               f"The exact solve did not finish; its isolated points, found numerically, are "
+               f"{pts}, and parts of it that are not isolated points are not listed. ")
+            + f"By LaSalle's "
             f"invariance principle every trajectory that stays bounded (in particular every "
             f"one in a bounded sublevel set of V, which is positively invariant) converges to "
             f"them; only the stable ones attract an open set.")
