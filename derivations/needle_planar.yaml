@@ -22,3 +22,5 @@ design:
   noise: 1                # mm, tip measurement noise bound (uniform +-noise)
   input_limit: 0.5        # rad/mm, |u| saturation
   s_limit: 0.95           # fraction of the invertible range kept for demanded states
+  ekf_initial_std: [3, 10*pi/180, 30*pi/180]   # mm, rad, rad: the spread of the start grid
+  ekf_process_std: [1e-4, 1e-4, 3.2e-4]        # mm, rad, rad per mm of insertion

@@ -42,6 +42,7 @@ class Design:
     reduction: Reduction
     options: DesignOptions
     input_name: str
+    system: tuple                   # (drift, input field) in the state of the linearisation
     linearization: FeedbackLinearization
     values: dict                    # parameter symbol -> float
     K: np.ndarray
@@ -178,8 +179,8 @@ def design(spec) -> Design:
     robust, routh = None, None
     if options.uncertain is not None:
         robust, routh = _robust(spec, options, state, drift, field, h)
-    return Design(red, options, name, fl, values, K, L, discrete, region, scaled, empirical,
-                  robust, routh)
+    return Design(red, options, name, (tuple(drift), tuple(field)), fl, values, K, L, discrete,
+                  region, scaled, empirical, robust, routh)
 
 
 def _robust(spec, options, state, drift, field, h):

@@ -11,7 +11,7 @@ from lie_reduce.errors import SpecError
 from lie_reduce.expressions import parse_expression
 
 DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
-                 "input_limit", "s_limit", "gains")
+                 "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std")
 OBSERVERS = ("ekf", "luenberger")
 
 
@@ -27,6 +27,8 @@ class DesignOptions:
     input_limit: float | None = None
     s_limit: float = 0.95
     gains: tuple | None = None
+    ekf_initial_std: tuple | None = None   # per reduced coordinate, for the EKF's P0
+    ekf_process_std: tuple | None = None   # per reduced coordinate and sample
     uncertain: tuple | None = None      # (parameter name, low, high)
 
 
@@ -65,7 +67,8 @@ def read_options(spec) -> DesignOptions:
             out[key] = number(block[key], "design", key)
             if out[key] <= 0:
                 raise fail("must be positive", "design", key)
-    for key in ("poles", "observer_poles", "gains", "process_noise"):
+    for key in ("poles", "observer_poles", "gains", "process_noise", "ekf_initial_std",
+                "ekf_process_std"):
         if key in block:
             out[key] = numbers(block[key], "design", key)
     for key in ("poles", "observer_poles"):
