@@ -58,12 +58,19 @@ class SamplePoints:
 
 def independent_subset(candidates: list, basis_values: list, samples: SamplePoints) -> list:
     """Indices of candidates, taken in order, whose values extend the span of basis_values."""
-    current = [list(v) for v in basis_values]
+    try:
+        current = [modular_values(v) for v in basis_values]
+        values = lambda e: modular_values(samples.values(e))   # noqa: E731
+        measure = modular_rank
+    except TypeError:           # values that are not rational: exact rank over their field
+        current = [list(v) for v in basis_values]
+        values = samples.values   # noqa: E731
+        measure = lambda cols: rank(sp.Matrix(cols).T) if cols else 0   # noqa: E731
     chosen = []
-    r = rank(sp.Matrix(current).T) if current else 0
+    r = measure(current)
     for i, expr in enumerate(candidates):
-        trial = current + [samples.values(expr)]
-        new_rank = rank(sp.Matrix(trial).T)
+        trial = current + [values(expr)]
+        new_rank = measure(trial)
         if new_rank > r:
             current, r = trial, new_rank
             chosen.append(i)
@@ -83,3 +90,26 @@ def in_span(expr, others: list, samples: SamplePoints) -> bool:
     """Whether expr equals a combination of ``others`` (and a constant) at every sample."""
     base = [[sp.Integer(1)] * len(samples.points)] + [samples.values(o) for o in others]
     return not independent_subset([expr], base, samples)
+
+
+#: a Mersenne prime for exact ranks of sampled values modulo p (python-flint's nmod_mat)
+PRIME = 2 ** 61 - 1
+
+
+def modular_values(values: list) -> list:
+    """Rational sample values as residues modulo PRIME."""
+    out = []
+    for x in values:
+        x = sp.Rational(x)
+        out.append(int(x.p) % PRIME * pow(int(x.q), -1, PRIME) % PRIME)
+    return out
+
+
+def modular_rank(columns: list) -> int:
+    """Rank of the matrix with these columns (lists of residues) over GF(PRIME)."""
+    import flint
+    if not columns:
+        return 0
+    rows = len(columns[0])
+    entries = [columns[j][i] for i in range(rows) for j in range(len(columns))]
+    return flint.nmod_mat(rows, len(columns), entries, PRIME).rank()

@@ -15,8 +15,8 @@ import sympy as sp
 
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction._exact import group_symbols, nullspace, rank, sparse_nullspace
-from lie_reduce.reduction._sampled import (SamplePoints, in_span, independent_subset,
-                                           monomial_products)
+from lie_reduce.reduction._sampled import (PRIME, SamplePoints, in_span, independent_subset,
+                                           modular_rank, modular_values, monomial_products)
 from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
 
 MAX_DEGREE = 3
@@ -162,18 +162,43 @@ def derive_projection(group, subgroup: Subgroup, parameters) -> tuple:
 
 
 def _prune(invariants: list, target: int, group, parameters) -> list:
-    """Drop invariants that are polynomials (degree <= 2) in the others, most complex first."""
-    kept = list(invariants)
-    for expr in sorted(invariants, key=lambda e: _complexity(e, group), reverse=True):
-        others = [e for e in kept if e is not expr]
-        if len(others) < target:
-            continue
-        products = monomial_products(others, 2)
-        samples = SamplePoints.make(group, parameters, len(products) + 24)
-        if in_span(expr, products, samples) \
-                and jacobian_rank(others, group, samples) >= target:
-            kept = others
-    return kept
+    """Drop invariants that are polynomials (degree <= 2) in the others.
+
+    Which one goes first matters: with u = R^T e1, q = R^T P p and J = u x q all present,
+    dropping a component of q first leaves |P p|^2 and J stuck, while dropping |P p|^2 and J
+    leaves the minimal (u, q). So each round drops the removable invariant whose removal
+    keeps the most others removable (one step of look-ahead), most complex first on ties.
+    """
+    order = {id(e): i for i, e in enumerate(invariants)}
+    kept = sorted(invariants, key=lambda e: _complexity(e, group), reverse=True)
+    samples = SamplePoints.make(group, parameters,
+                                len(monomial_products(kept, 2)) + 24)
+    # values at the samples, computed once and reduced modulo a large prime: products of
+    # invariants are then products of residues, and ranks are exact over GF(p) (equal to
+    # the rational ranks unless p divides a minor: a decision, proven later anyway)
+    values = {id(e): modular_values(samples.values(e)) for e in kept}
+    ones = [1] * len(samples.points)
+
+    def in_products(e, pool) -> bool:
+        others = [values[id(o)] for o in pool if o is not e]
+        columns = [ones] + others + [[a * b % PRIME for a, b in zip(x, y)]
+                                     for i, x in enumerate(others) for y in others[i:]]
+        return modular_rank(columns + [values[id(e)]]) == modular_rank(columns)
+
+    def removable(pool) -> list:
+        return [e for e in pool if in_products(e, pool)] if len(pool) > target else []
+
+    while True:
+        candidates = removable(kept)
+        if not candidates:
+            break
+        choice = candidates[0] if len(candidates) == 1 else max(
+            candidates, key=lambda e: len(removable([o for o in kept if o is not e])))
+        rest = [e for e in kept if e is not choice]
+        if jacobian_rank(rest, group, samples) < target:
+            break
+        kept = rest
+    return sorted(kept, key=lambda e: order[id(e)])
 
 
 def find_constraints(projection, coords, parameters, group, degree: int = 2) -> tuple:

@@ -106,9 +106,21 @@ def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
         if rows:
             A = sp.Matrix(rows)
             gram = (A * A.T).applyfunc(sp.cancel)
-            if sp.cancel(gram.det()) == 0:
-                return None
-            p = (A.T * gram.inv() * sp.Matrix(rhs)).applyfunc(sp.cancel)
+            if sp.cancel(gram.det()) != 0:
+                p = (A.T * gram.inv() * sp.Matrix(rhs)).applyfunc(sp.cancel)
+            else:
+                # rank-deficient (R^T P p is blind to translations along H): A p = r has a
+                # solution only on B, so solve the normal equations A^T A p = A^T r (always
+                # consistent; exact on B), free translation components set to zero
+                normal = (A.T * A).applyfunc(base.simplify)
+                sol = sp.linsolve((normal, (A.T * sp.Matrix(rhs)).applyfunc(base.simplify)),
+                                  list(p_syms))
+                if not sol:
+                    return None
+                (values,) = sol
+                free = set().union(*(v.free_symbols for v in values)) & set(p_syms)
+                p = sp.Matrix([base.simplify(v.xreplace({f: 0 for f in free}))
+                               for v in values])
     element = sp.ImmutableMatrix(group.from_rotation_translation(R, p) if group.has_translation
                                  else R)
     # a factor of the parameters alone (m**2 + 1) vanishes nowhere on B: it excludes nothing
