@@ -743,3 +743,12 @@ def test_fully_actuated_so3_finds_the_identity():
     points = {tuple(round(float(x), 9) for x in e.point): e.stability
               for e in red.controller.equilibria}
     assert points.get((1.0, 0.0, 0.0, 0.0, 1.0, 0.0)) == "stable"
+
+
+def test_trivial_subgroup_on_so3_gets_a_global_section():
+    """No symmetry: R is read off two rows and completed by their cross product."""
+    red = lie_reduce.reduce(SO3_TRACE)
+    assert red.subgroup.dim == 0 and red.section is not None
+    assert red.section.verified and red.section.is_global
+    R = sp.Matrix(red.section.element)
+    assert all(red.base.vanishes(x) for x in R.T * R - sp.eye(3))

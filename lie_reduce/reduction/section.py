@@ -64,6 +64,10 @@ def _rotation_part(group, subgroup, base, R_syms):
     if A.rank() == 9:                       # no rotational symmetry: R is read off
         vec = (A.T * A).inv() * A.T * rv
         return sp.Matrix(3, 3, list(vec))
+    if not any(any(x != 0 for x in b[t:, 0]) for b in subgroup.basis):
+        # no rotational symmetry but fewer than 9 invariants: the third row (or column) was
+        # pruned as the cross product of two others; read those off and complete R
+        return _complete_rotation(A, rv)
     axes = [sp.Matrix(b[t:, 0]) for b in subgroup.basis if any(x != 0 for x in b[t:, 0])]
     if len({tuple(sp.Matrix(a) / a.norm()) for a in axes}) != 1:
         return None
@@ -79,6 +83,33 @@ def _rotation_part(group, subgroup, base, R_syms):
     # cancel, not simplify: simplify rewrites parameters' trig functions (sin(2a)) into forms
     # the exact verification below would have to undo
     return (w * w.T / (1 + (a.T * u)[0])).applyfunc(sp.cancel) - sp.eye(3)
+
+
+def _complete_rotation(A, rv):
+    """R from invariants that fix two of its rows or columns linearly, or None."""
+    sol = sp.linsolve((A, rv), sp.symbols("x0:9"))
+    if not sol:
+        return None
+    (vec,) = sol
+    R = sp.Matrix(3, 3, list(vec))
+    known = [[not R[i, j].free_symbols & set(sp.symbols("x0:9")) for j in range(3)]
+             for i in range(3)]
+    rows = [i for i in range(3) if all(known[i])]
+    cols = [j for j in range(3) if all(known[i][j] for i in range(3))]
+    if len(rows) >= 2:
+        i, j = rows[:2]
+        k = 3 - i - j
+        # rows of a rotation: row_k = +-(row_i x row_j), + for (i, j, k) cyclic
+        sign = 1 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1
+        R[k, :] = sign * R[i, :].cross(R[j, :])
+        return R
+    if len(cols) >= 2:
+        i, j = cols[:2]
+        k = 3 - i - j
+        sign = 1 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1
+        R[:, k] = sign * R[:, i].cross(R[:, j])
+        return R
+    return None
 
 
 def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
