@@ -54,6 +54,16 @@ def _parser() -> argparse.ArgumentParser:
     des.add_argument("spec", metavar="SPEC", help="task spec YAML file with output and design")
     des.add_argument("--json", action="store_true", help="print one JSON document")
     des.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    gen = commands.add_parser(
+        "codegen", help="C99 controller and observer from a design, with a Makefile",
+        description="Generate the design's discrete observer-based controller as C99 "
+                    "(<name>.h/.c with the init/step API, CasADi's C, a Makefile for static "
+                    "and shared libraries) and a .casadi serialisation.")
+    gen.add_argument("spec", metavar="SPEC", help="task spec YAML file with output and design")
+    gen.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
+    gen.add_argument("--observer", choices=("ekf", "luenberger"),
+                     help="override the design's observer")
+    gen.add_argument("--json", action="store_true", help="print what was written as JSON")
     return parser
 
 
@@ -104,7 +114,20 @@ def _cmd_design(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design}
+def _cmd_codegen(args) -> int:
+    from lie_reduce.codegen import codegen
+    options = {"observer": args.observer} if args.observer else {}
+    result = codegen(args.spec, args.output, **options)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        for role, path in result.files.items():
+            print(f"{role:<15} {path}")
+    return EXIT_OK
+
+
+COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design,
+            "codegen": _cmd_codegen}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,196 @@
+"""The CasADi functions of a design's discrete controller: ``init`` and one whole ``step``.
+
+One sample of :class:`~lie_reduce.design.reference.ReferenceController` (observer update,
+estimator saturation, input transform, input clip) is built as ONE CasADi ``Function``
+``step(state, y) -> (state_next, u)`` from the same pieces the reference uses: its gains,
+covariances and EKF model (``ExtendedKalmanFilter._predict`` / ``_observe``, the Joseph
+update :func:`~lie_reduce.design.observers._joseph`), and the sympy expressions of the
+feedback linearisation through :func:`lie_reduce.bridge.casadi_function`. The generated C
+calls this function; :class:`CasadiController` calls it from Python.
+
+The ``state`` array (the C API's controller memory) is
+
+* ``ekf``: ``q_hat`` (n), the upper triangle of ``P`` row by row (n (n + 1) / 2), the held ``u``;
+* ``luenberger``: ``s_hat`` (the predictor-form estimate, k entries), the held ``u``.
+
+The finiteness guards are not part of the function: the C wrapper (and
+:class:`CasadiController`) reject a non-finite measurement before the call and a non-finite
+result after it, leaving the memory untouched.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+import sympy as sp
+
+from lie_reduce.bridge import casadi_function
+from lie_reduce.design.observers import _joseph
+from lie_reduce.design.reference import ReferenceController
+
+__all__ = ["ControllerFunctions", "controller_functions", "bound_expressions",
+           "CasadiController"]
+
+
+def bound_expressions(fl, limit: float) -> list:
+    """For each s_j, sympy ``(lo, hi)`` in s_1..s_{j-1}, or None: the rule of the reference.
+
+    The same search as :func:`lie_reduce.design.reference._bounds`, which returns numpy
+    callables; code generation needs the expressions.
+    """
+    S = fl.s_symbols
+    out = []
+    for j, s in enumerate(S):
+        lo = hi = None
+        for q in fl.inverse:
+            for atom in sp.preorder_traversal(q):
+                if isinstance(atom, (sp.asin, sp.acos)) and s in atom.args[0].free_symbols \
+                        and not (atom.args[0].free_symbols & set(S[j + 1:])):
+                    ends = [sp.solve(sp.Eq(atom.args[0], side * limit), s) for side in (-1, 1)]
+                    if all(len(e) == 1 for e in ends):
+                        lo, hi = ends[0][0], ends[1][0]
+        out.append(None if lo is None else (lo, hi))
+    return out
+
+
+def _triangle_indices(n):
+    return [(i, j) for i in range(n) for j in range(i, n)]
+
+
+@dataclass(frozen=True)
+class ControllerFunctions:
+    """The CasADi functions of one controller and the layout of its memory."""
+
+    name: str
+    observer: str
+    init: casadi.Function          # (y0) -> state, y0 finite (the C wrapper maps NaN to 0)
+    step: casadi.Function          # (state, y) -> (state_next, u)
+    n_meas: int
+    n_state: int
+    n_input: int
+    state_layout: tuple            # a name per state entry
+    reference: ReferenceController
+
+    def memory_to_state(self, memory) -> np.ndarray:
+        """The reference's :class:`~lie_reduce.design.reference.Memory` as a state array."""
+        parts = [np.asarray(memory.estimate, dtype=float).ravel()]
+        if self.observer == "ekf":
+            P = np.asarray(memory.covariance, dtype=float)
+            parts.append(np.array([P[i, j] for i, j in _triangle_indices(P.shape[0])]))
+        parts.append([memory.u])
+        return np.concatenate(parts)
+
+
+def controller_functions(design, observer: str | None = None, name: str | None = None
+                         ) -> ControllerFunctions:
+    """Build ``init`` and ``step`` for ``design`` with ``observer`` (default: the design's)."""
+    ref = ReferenceController(design, observer)
+    observer = ref.observer
+    name = name or design.reduction.spec.name
+    fl, values, opt = design.linearization, design.values, design.options
+    n, k = len(fl.state), fl.relative_degree
+    s_of_q = casadi_function("s_of_q", list(fl.coordinates), fl.state, values)
+    q_of_s = casadi_function("q_of_s", list(fl.inverse), fl.s_symbols, values)
+    ab = casadi_function("ab", list(fl.nu_terms), fl.state, values)
+    bounds = [None if b is None else casadi_function(f"bound_{j}", list(b), fl.s_symbols[:j],
+                                                     values)
+              for j, b in enumerate(bound_expressions(fl, opt.s_limit))]
+    Kd = casadi.DM(ref.Kd.reshape(1, -1))
+    limit = float(ref.input_limit)
+
+    def saturate(s):
+        out = []
+        for j in range(k):
+            sj = s[j]
+            if bounds[j] is not None:
+                lohi = bounds[j](casadi.vertcat(*out)) if j else bounds[j](casadi.SX(0, 1))
+                lo, hi = lohi[0], lohi[1]
+                sj = casadi.fmin(casadi.fmax(sj, casadi.fmin(lo, hi)), casadi.fmax(lo, hi))
+            out.append(sj)
+        return casadi.vertcat(*out)
+
+    def control(s, q):
+        a_b = ab(q)
+        u = (casadi.mtimes(-Kd, s) - a_b[0]) / a_b[1]
+        if np.isfinite(limit):
+            u = casadi.fmin(casadi.fmax(u, -limit), limit)
+        return u
+
+    y = casadi.SX.sym("y", 1)
+    y0 = casadi.SX.sym("y0", 1)
+    if observer == "ekf":
+        ekf = ref.ekf
+        tri = _triangle_indices(n)
+        n_state = n + len(tri) + 1
+        state = casadi.SX.sym("state", n_state)
+        q, u_held = state[:n], state[n_state - 1]
+        P = casadi.SX(n, n)
+        for idx, (i, j) in enumerate(tri):
+            P[i, j] = state[n + idx]
+            P[j, i] = state[n + idx]
+        qp, A = ekf._predict(q, u_held)
+        Pp = casadi.mtimes(casadi.mtimes(A, P), A.T) + casadi.DM(ekf.Q)
+        yp, H = ekf._observe(qp)
+
+        def solve(S, B):  # one measurement: a division, as LAPACK does for 1 x 1
+            return B / S if S.shape == (1, 1) else casadi.solve(S, B)
+
+        qn, Pn = _joseph(qp, Pp, y - yp, H, casadi.DM(ekf.R), solve, casadi.DM.eye(n))
+        Pn = (Pn + Pn.T) / 2
+        s = saturate(s_of_q(qn))
+        u = control(s, qn)
+        state_next = casadi.vertcat(qn, *[Pn[i, j] for i, j in tri], u)
+        P0 = ekf.initial_covariance
+        init_state = casadi.vertcat(y0, casadi.DM.zeros(n - 1, 1),
+                                    casadi.DM([P0[i, j] for i, j in tri]), 0.0)
+        layout = tuple([f"q_hat[{sym}]" for sym in fl.state]
+                       + [f"P[{i}][{j}]" for i, j in tri] + ["u_held"])
+    else:
+        Ad, Bd = casadi.DM(ref.Ad), casadi.DM(ref.Bd.reshape(-1, 1))
+        Cd, Ld = casadi.DM(ref.Cd.reshape(1, -1)), casadi.DM(ref.Ld.reshape(-1, 1))
+        n_state = k + 1
+        state = casadi.SX.sym("state", n_state)
+        s = saturate(state[:k])
+        u = control(s, q_of_s(s))
+        nu = casadi.mtimes(-Kd, s)
+        s_next = casadi.mtimes(Ad, s) + Bd * nu + Ld * (y - casadi.mtimes(Cd, s))
+        state_next = casadi.vertcat(s_next, u)
+        init_state = casadi.vertcat(y0, casadi.DM.zeros(k - 1, 1), 0.0)
+        layout = tuple([f"s_hat[{sym}]" for sym in fl.s_symbols] + ["u_held"])
+    prefix = f"{name}_{observer}"
+    # merge the subexpressions built twice (the model's sin/cos and its Jacobian's): the
+    # same operations on the same numbers, about half the trigonometric calls
+    merged = casadi.cse(casadi.vertcat(state_next, u))
+    state_next, u = merged[:n_state], merged[n_state]
+    step = casadi.Function(f"{prefix}_step", [state, y], [state_next, u],
+                           ["state", "meas"], ["state_next", "input"])
+    init = casadi.Function(f"{prefix}_init", [y0], [init_state], ["meas0"], ["state"])
+    return ControllerFunctions(name, observer, init, step, 1, n_state, 1, layout, ref)
+
+
+class CasadiController:
+    """The generated step called from Python through CasADi: the C API's semantics.
+
+    ``init(y0) -> state``; ``step(state, y) -> (state, u, code)``, code 1 for a non-finite
+    measurement and 2 for a non-finite result, the state returned untouched in both cases.
+    """
+
+    def __init__(self, functions: ControllerFunctions):
+        self.functions = functions
+        self._step, self._init = functions.step, functions.init
+
+    def init(self, y0: float) -> np.ndarray:
+        y0 = float(y0) if np.isfinite(y0) else 0.0
+        return np.asarray(self._init(y0), dtype=float).ravel()
+
+    def step(self, state, y: float):
+        state = np.asarray(state, dtype=float)
+        if not np.isfinite(y):
+            return state, float(state[-1]), 1
+        nxt, u = self._step(state, float(y))
+        nxt = np.asarray(nxt, dtype=float).ravel()
+        u = float(u)
+        if not (np.all(np.isfinite(nxt)) and np.isfinite(u)):
+            return state, float(state[-1]), 2
+        return nxt, u, 0

@@ -1,0 +1,326 @@
+"""``lie_reduce.codegen``: the generated C99 controller of the planar needle design.
+
+Compiles every generated file with the issue's flags, runs a sanitizer-instrumented C driver
+over a million hostile measurements, compares the hand-written part of the output with
+golden files, and closes the loop on the exact SE(3) needle plant with the compiled
+controller and with the Python reference, which must give the same inputs to 1e-12.
+
+Golden files (tests/golden/<observer>/) are refreshed by running the tests with
+``LIE_REDUCE_UPDATE_GOLDEN=1``, never by hand.
+"""
+import functools
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import lie_reduce
+from lie_reduce.codegen import CFLAGS, CasadiController, CodegenConfig, codegen
+from lie_reduce.codegen.functions import bound_expressions, controller_functions
+from lie_reduce.codegen.loader import compiler, load
+from lie_reduce.design.reference import ReferenceController, _bounds
+from lie_reduce.groups import SE3
+
+KAPPA = 1 / 122
+GOLDEN = Path(__file__).resolve().parent / "golden"
+OBSERVERS = ("ekf", "luenberger")
+SIL_TOLERANCE = 1e-12
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None and not os.environ.get("CC"),
+                                reason="needs a C compiler")
+
+
+@functools.cache
+def planar():
+    return lie_reduce.design("derivations/needle_planar.yaml")
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("codegen")
+    return {obs: codegen(None, root / obs, design=planar(), observer=obs) for obs in OBSERVERS}
+
+
+@pytest.fixture(scope="module")
+def compiled(generated, tmp_path_factory):
+    return {obs: load(r, tmp_path_factory.mktemp(f"build_{obs}")) for obs, r in generated.items()}
+
+
+def _cc(*args, cwd=None):
+    proc = subprocess.run([compiler(), *args], capture_output=True, text=True, cwd=cwd)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    return proc
+
+
+# -- what is written, and that it compiles -------------------------------------------------
+def test_default_observer_is_the_designs(tmp_path):
+    result = codegen(None, tmp_path, design=planar(), serialise=False)
+    assert result.observer == planar().options.observer == "ekf"
+    assert "casadi_step" not in result.files
+
+
+def test_api_as_the_issue_states(generated):
+    header = generated["ekf"].files["header"].read_text()
+    for line in ("#define NEEDLE_PLANAR_N_MEAS 1 ", "#define NEEDLE_PLANAR_N_STATE 10 ",
+                 "#define NEEDLE_PLANAR_N_INPUT 1 ", "void needle_planar_init(double state["
+                 "NEEDLE_PLANAR_N_STATE],", "int needle_planar_step(double state["
+                 "NEEDLE_PLANAR_N_STATE], const double meas[NEEDLE_PLANAR_N_MEAS],",
+                 "in mm", "rad per mm"):
+        assert line in header
+    assert generated["luenberger"].n_state == 4
+    assert generated["ekf"].state_layout[-1] == "u_held"
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_every_generated_file_compiles_with_the_strict_flags(generated, observer, tmp_path):
+    result = generated[observer]
+    for source in sorted(result.out_dir.glob("*.c")):
+        _cc(*CFLAGS, "-c", str(source), "-o", str(tmp_path / (source.stem + ".o")))
+    for header in sorted(result.out_dir.glob("*.h")):  # each header stands alone
+        tu = tmp_path / f"only_{header.stem}.c"
+        tu.write_text(f'#include "{header.name}"\nint main(void) {{ return 0; }}\n')
+        _cc(*CFLAGS, f"-I{result.out_dir}", str(tu), "-o", str(tmp_path / "a.out"))
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
+def test_makefile_builds_static_and_shared_library(generated, tmp_path):
+    build = tmp_path / "build"
+    shutil.copytree(generated["ekf"].out_dir, build)
+    proc = subprocess.run(["make", "-C", str(build)], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    assert (build / "libneedle_planar.a").is_file() and (build / "libneedle_planar.so").is_file()
+    assert "-std=c99 -Wall -Wextra -Werror -pedantic -O2" in proc.stdout
+    # the static library links into a program with nothing but libm
+    (tmp_path / "main.c").write_text(
+        '#include "needle_planar.h"\nint main(void) { double s[NEEDLE_PLANAR_N_STATE], '
+        'y = 1.0, u = 0.0; needle_planar_init(s, &y); return needle_planar_step(s, &y, &u); }\n')
+    _cc(*CFLAGS, f"-I{build}", str(tmp_path / "main.c"), str(build / "libneedle_planar.a"),
+        "-lm", "-o", str(tmp_path / "main"))
+    assert subprocess.run([str(tmp_path / "main")]).returncode == 0
+    nm = subprocess.run(["nm", str(build / "libneedle_planar.a")], capture_output=True,
+                        text=True)
+    if nm.returncode == 0:  # no writable statics (.data / .bss symbols), no malloc
+        kinds = {line.split()[-2] for line in nm.stdout.splitlines() if len(line.split()) >= 2}
+        assert not kinds & set("bBdD"), nm.stdout
+        assert "malloc" not in nm.stdout and "calloc" not in nm.stdout
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_casadi_serialisation_is_the_same_function(generated, observer):
+    result = generated[observer]
+    step = casadi.Function.load(str(result.files["casadi_step"]))
+    init = casadi.Function.load(str(result.files["casadi_init"]))
+    state = np.asarray(init(0.7)).ravel()
+    ours = CasadiController(controller_functions(planar(), observer))
+    assert np.array_equal(state, ours.init(0.7))
+    nxt, u = step(state, 0.5)
+    assert np.array_equal(np.asarray(nxt).ravel(), ours.step(state, 0.5)[0])
+
+
+def test_config_rejects_unknown_observer():
+    with pytest.raises(ValueError, match="unknown observer"):
+        CodegenConfig(observer="particle")
+
+
+# -- golden files ---------------------------------------------------------------------------
+@pytest.mark.parametrize("observer", OBSERVERS)
+@pytest.mark.parametrize("role", ["header", "source"])
+def test_golden(generated, observer, role):
+    path = generated[observer].files[role]
+    golden = GOLDEN / observer / path.name
+    if os.environ.get("LIE_REDUCE_UPDATE_GOLDEN") == "1":
+        golden.parent.mkdir(parents=True, exist_ok=True)
+        golden.write_text(path.read_text())
+    assert golden.is_file(), f"no {golden}: run with LIE_REDUCE_UPDATE_GOLDEN=1"
+    assert path.read_text() == golden.read_text(), \
+        f"{path.name} differs from {golden}; if intended, refresh with LIE_REDUCE_UPDATE_GOLDEN=1"
+
+
+# -- hostile measurements under the sanitizers ---------------------------------------------
+DRIVER = r"""
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "needle_planar.h"
+
+static unsigned long long rng_state = 88172645463325252ULL;
+static double uniform(void) {            /* xorshift64, [0, 1) */
+  rng_state ^= rng_state << 13; rng_state ^= rng_state >> 7; rng_state ^= rng_state << 17;
+  return (double)(rng_state >> 11) * (1.0 / 9007199254740992.0);
+}
+static double measurement(void) {
+  double r = uniform(), v = 2.0 * uniform() - 1.0;
+  if (r < 0.45) return 5.0 * v;
+  if (r < 0.55) return 1e300 * v;
+  if (r < 0.60) return v < 0 ? -DBL_MAX : DBL_MAX;
+  if (r < 0.67) return NAN;
+  if (r < 0.74) return INFINITY;
+  if (r < 0.81) return -INFINITY;
+  if (r < 0.88) return 1e-310 * v;
+  return 1e8 * v;
+}
+int main(void) {
+  double state[NEEDLE_PLANAR_N_STATE], saved[NEEDLE_PLANAR_N_STATE];
+  double u[NEEDLE_PLANAR_N_INPUT], y[NEEDLE_PLANAR_N_MEAS];
+  long i, accepted = 0, refused = 0;
+  int j, code;
+  y[0] = NAN;
+  needle_planar_init(state, y);
+  for (i = 0; i < STEPS; ++i) {
+    y[0] = measurement();
+    if (i % 997 == 0) needle_planar_init(state, y);
+    memcpy(saved, state, sizeof state);
+    u[0] = 12345.0;
+    code = needle_planar_step(state, y, u);
+    if (code == 0) {
+      ++accepted;
+      for (j = 0; j < NEEDLE_PLANAR_N_STATE; ++j)
+        if (!isfinite(state[j])) { printf("non-finite state at %ld\n", i); return 3; }
+      if (!(fabs(u[0]) <= LIMIT)) { printf("input %g beyond the limit at %ld\n", u[0], i); return 4; }
+      if (!isfinite(y[0])) { printf("accepted a non-finite measurement at %ld\n", i); return 5; }
+    } else {
+      ++refused;
+      if (memcmp(saved, state, sizeof state) != 0 || u[0] != 12345.0) {
+        printf("code %d but state or input written at %ld\n", code, i); return 6; }
+      if (!isfinite(y[0]) && code != NEEDLE_PLANAR_BAD_MEASUREMENT) { printf("code %d\n", code); return 7; }
+    }
+  }
+  printf("%ld %ld\n", accepted, refused);
+  return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_a_million_hostile_steps_under_address_and_undefined_sanitizers(generated, observer,
+                                                                        tmp_path):
+    result = generated[observer]
+    (tmp_path / "driver.c").write_text(DRIVER)
+    exe = tmp_path / "driver"
+    try:
+        _cc(*CFLAGS[:-1], "-O1", "-g", "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-DSTEPS=1000000L",
+            f"-DLIMIT={planar().options.input_limit!r}", f"-I{result.out_dir}",
+            str(tmp_path / "driver.c"), *map(str, result.c_sources), "-lm", "-o", str(exe))
+    except AssertionError as exc:
+        if "sanitize" in str(exc) or "asan" in str(exc).lower():
+            pytest.skip(f"the compiler cannot build with the sanitizers: {exc}")
+        raise
+    env = {**os.environ, "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1"}
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stderr == ""
+    accepted, refused = map(int, proc.stdout.split())
+    print(f"\n{observer}: {accepted} accepted, {refused} refused", file=sys.stderr)
+    assert accepted + refused == 1_000_000 and accepted > 50_000 and refused > 200_000, proc.stdout
+
+
+# -- in the loop ----------------------------------------------------------------------------
+def insert(controller, x0, pitch, roll, seed, length=120, noise=1.0):
+    """Close the loop on the exact SE(3) plant; ``controller`` has the C API's shape."""
+    rng = np.random.default_rng(seed)
+    g = np.eye(4)
+    g[:3, :3] = Rotation.from_euler("XYZ", [0, pitch, roll]).as_matrix()
+    g[0, 3] = x0
+    y = g[0, 3] + rng.uniform(-noise, noise)
+    memory = controller.init(y)
+    inputs = []
+    for _ in range(length):
+        memory, u, code = controller.step(memory, y)
+        assert code == 0 and np.isfinite(u)
+        inputs.append(u)
+        g = g @ SE3.exp(np.array([0, 0, 1, KAPPA, 0, u]))
+        y = g[0, 3] + rng.uniform(-noise, noise)
+    return g[0, 3], np.array(inputs)
+
+
+STARTS = [(-3.0, 2.0, 15.0, 0), (3.0, -10.0, 30.0, 1), (-1.5, 8.0, -25.0, 2), (0.5, 0.0, 0.0, 3),
+          (2.5, 10.0, -30.0, 4)]
+SIL_RESULTS = {}
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_software_in_the_loop_matches_the_python_reference(compiled, observer):
+    reference = ReferenceController(planar(), observer)
+    worst = 0.0
+    for x0, pitch, roll, seed in STARTS:
+        x_ref, u_ref = insert(reference, x0, np.radians(pitch), np.radians(roll), seed)
+        x_c, u_c = insert(compiled[observer], x0, np.radians(pitch), np.radians(roll), seed)
+        worst = max(worst, float(np.max(np.abs(u_c - u_ref))))
+        assert abs(x_c - x_ref) <= 1e-9
+    SIL_RESULTS[observer] = worst
+    print(f"\nSIL {observer}: max |u_C - u_reference| = {worst:.3g} over "
+          f"{len(STARTS)} insertions of 120 mm", file=sys.stderr)
+    assert worst <= SIL_TOLERANCE
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_compiled_c_equals_the_casadi_function(compiled, generated, observer):
+    python = CasadiController(controller_functions(planar(), observer))
+    _, u_py = insert(python, -3.0, np.radians(2), np.radians(15), 0)
+    _, u_c = insert(compiled[observer], -3.0, np.radians(2), np.radians(15), 0)
+    assert np.max(np.abs(u_c - u_py)) <= 1e-15
+
+
+def test_ekf_loop_converges_with_the_compiled_controller(compiled):
+    x_end, inputs = insert(compiled["ekf"], -3.0, np.radians(2), np.radians(15), 0)
+    assert abs(x_end) <= 1.0 and np.max(np.abs(inputs)) <= 0.5
+
+
+def test_two_controllers_side_by_side_do_not_interfere(compiled):
+    """Two EKF memories and a Luenberger one, stepped interleaved in one process."""
+    alone = {}
+    for key, (obs, seed) in {"a": ("ekf", 0), "b": ("ekf", 1), "c": ("luenberger", 2)}.items():
+        alone[key] = insert(compiled[obs], -3.0 + seed, np.radians(2), np.radians(15), seed)[1]
+    rng = np.random.default_rng(9)
+    ys = {k: rng.uniform(-3, 3, 120) for k in "abc"}
+    ctl = {"a": compiled["ekf"], "b": compiled["ekf"], "c": compiled["luenberger"]}
+
+    def run(order):
+        mem = {k: ctl[k].init(ys[k][0]) for k in "abc"}
+        out = {k: [] for k in "abc"}
+        for i in range(120):
+            for k in order:
+                mem[k], u, code = ctl[k].step(mem[k], ys[k][i])
+                out[k].append(u)
+        return {k: np.array(v) for k, v in out.items()}
+
+    one_by_one = {k: run(k)[k] for k in "abc"}
+    together = run("abc")
+    for k in "abc":
+        assert np.array_equal(one_by_one[k], together[k])
+    assert alone["a"].shape == (120,)
+
+
+@pytest.mark.parametrize("observer", OBSERVERS)
+def test_non_finite_measurement_leaves_state_untouched(compiled, observer):
+    c = compiled[observer]
+    state = c.init(0.5)
+    state, u, code = c.step(state, 0.4)
+    for bad in (np.nan, np.inf, -np.inf):
+        after, u2, code = c.step(state, bad)
+        assert code == 1 and np.array_equal(after, state) and np.isnan(u2)
+    assert np.array_equal(c.init(np.nan), c.init(0.0))
+
+
+def test_saturation_bounds_are_the_references():
+    design = planar()
+    fl = design.linearization
+    ours = bound_expressions(fl, design.options.s_limit)
+    theirs = _bounds(fl, design.options.s_limit, design.values)
+    rng = np.random.default_rng(3)
+    for j, (a, b) in enumerate(zip(ours, theirs)):
+        assert (a is None) == (b is None)
+        if a is None:
+            continue
+        f = lie_reduce.bridge.numeric_function(list(a), fl.s_symbols[:j], design.values)
+        for _ in range(20):
+            s = rng.uniform(-0.9, 0.9, j)
+            assert np.allclose(f(*s), b(*s), rtol=0, atol=1e-15)
