@@ -301,7 +301,7 @@ def test_planar_needle_chart_system_is_3_4():
     red = reduced("needle_planar")
     ch = red.chart
     assert ch is not None
-    x, beta, gamma = sym("x"), sym("beta"), sym("gamma")
+    beta, gamma = sym("beta"), sym("gamma")
     kappa = red.spec.parameter_symbols()["kappa"]
     assert tuple(ch.coordinates) == ("x", "y", "z", "alpha", "beta", "gamma")
     assert tuple(ch.reduced_coordinates) == ("x", "beta", "gamma")

@@ -23,35 +23,13 @@ from dataclasses import dataclass
 
 import casadi
 import numpy as np
-import sympy as sp
 
 from lie_reduce.bridge import casadi_function
 from lie_reduce.design.observers import _joseph
-from lie_reduce.design.reference import ReferenceController
+from lie_reduce.design.reference import ReferenceController, bound_expressions
 
 __all__ = ["ControllerFunctions", "controller_functions", "bound_expressions",
            "CasadiController"]
-
-
-def bound_expressions(fl, limit: float) -> list:
-    """For each s_j, sympy ``(lo, hi)`` in s_1..s_{j-1}, or None: the rule of the reference.
-
-    The same search as :func:`lie_reduce.design.reference._bounds`, which returns numpy
-    callables; code generation needs the expressions.
-    """
-    S = fl.s_symbols
-    out = []
-    for j, s in enumerate(S):
-        lo = hi = None
-        for q in fl.inverse:
-            for atom in sp.preorder_traversal(q):
-                if isinstance(atom, (sp.asin, sp.acos)) and s in atom.args[0].free_symbols \
-                        and not (atom.args[0].free_symbols & set(S[j + 1:])):
-                    ends = [sp.solve(sp.Eq(atom.args[0], side * limit), s) for side in (-1, 1)]
-                    if all(len(e) == 1 for e in ends):
-                        lo, hi = ends[0][0], ends[1][0]
-        out.append(None if lo is None else (lo, hi))
-    return out
 
 
 def _triangle_indices(n):

@@ -32,17 +32,18 @@ class Memory:
     u: float                    # the input held over the current sample
 
 
-def _bounds(fl, limit: float, values: dict) -> list:
-    """For each s_j, functions (lo, hi) of s_1..s_{j-1} keeping the inverse map defined.
+def bound_expressions(fl, limit: float) -> list:
+    """For each s_j, sympy ``(lo, hi)`` in s_1..s_{j-1} keeping the inverse map defined, or None.
 
     Each arcsine / arccosine argument in q(s) must stay within [-limit, limit]; the argument
     that involves s_j last is solved for s_j at +-limit (it is monotone in s_j for the chain's
-    triangular inverse, e.g. s3 / (kappa sqrt(1 - s2^2))).
+    triangular inverse, e.g. s3 / (kappa sqrt(1 - s2^2))). Code generation uses the same
+    expressions, so the C and the reference saturate alike.
     """
     S = fl.s_symbols
     out = []
     for j, s in enumerate(S):
-        lo, hi = None, None
+        lo = hi = None
         for q in fl.inverse:
             for atom in sp.preorder_traversal(q):
                 if isinstance(atom, (sp.asin, sp.acos)) and s in atom.args[0].free_symbols \
@@ -50,12 +51,15 @@ def _bounds(fl, limit: float, values: dict) -> list:
                     ends = [sp.solve(sp.Eq(atom.args[0], side * limit), s) for side in (-1, 1)]
                     if all(len(e) == 1 for e in ends):
                         lo, hi = ends[0][0], ends[1][0]
-        if lo is None:
-            out.append(None)
-        else:
-            f = numeric_function([lo, hi], S[:j], values)
-            out.append(f)
+        out.append(None if lo is None else (lo, hi))
     return out
+
+
+def _bounds(fl, limit: float, values: dict) -> list:
+    """:func:`bound_expressions` as numpy callables of s_1..s_{j-1}."""
+    S = fl.s_symbols
+    return [None if b is None else numeric_function(list(b), S[:j], values)
+            for j, b in enumerate(bound_expressions(fl, limit))]
 
 
 class ReferenceController:

@@ -86,12 +86,6 @@ def monomial_products(exprs: list, degree: int) -> list:
     return out
 
 
-def in_span(expr, others: list, samples: SamplePoints) -> bool:
-    """Whether expr equals a combination of ``others`` (and a constant) at every sample."""
-    base = [[sp.Integer(1)] * len(samples.points)] + [samples.values(o) for o in others]
-    return not independent_subset([expr], base, samples)
-
-
 #: a Mersenne prime for exact ranks of sampled values modulo p (python-flint's nmod_mat)
 PRIME = 2 ** 61 - 1
 

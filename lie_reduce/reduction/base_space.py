@@ -15,7 +15,7 @@ import sympy as sp
 
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction._exact import group_symbols, nullspace, rank, sparse_nullspace
-from lie_reduce.reduction._sampled import (PRIME, SamplePoints, in_span, independent_subset,
+from lie_reduce.reduction._sampled import (PRIME, SamplePoints, independent_subset,
                                            modular_rank, modular_values, monomial_products)
 from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
 

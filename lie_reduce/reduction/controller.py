@@ -216,7 +216,6 @@ def _argument(phi_B, rate, Ls, invariant, equilibria, base, certified, exact=Tru
                if exact else
                f"The exact solve did not finish; its isolated points, found numerically, are "
                f"{pts}, and parts of it that are not isolated points are not listed. ")
-            + f"By LaSalle's "
-            f"invariance principle every trajectory that stays bounded (in particular every "
-            f"one in a bounded sublevel set of V, which is positively invariant) converges to "
-            f"them; only the stable ones attract an open set.")
+            + "By LaSalle's invariance principle every trajectory that stays bounded (in "
+              "particular every one in a bounded sublevel set of V, which is positively "
+              "invariant) converges to them; only the stable ones attract an open set.")
