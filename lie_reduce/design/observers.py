@@ -243,6 +243,11 @@ def saturate_estimate(s, lower, upper) -> np.ndarray:
     return np.clip(np.asarray(s, dtype=float), lower, upper)
 
 
+def _solve(S, B):
+    """S^-1 B; for one measurement a division, as generated code does it."""
+    return B / S if S.shape == (1, 1) else casadi.solve(S, B)
+
+
 def _joseph(q, P, innovation, H, R, solve, eye):
     """Kalman update in Joseph form (stays symmetric PSD under rounding); numpy or CasADi."""
     K = solve(H @ P @ H.T + R, H @ P).T
@@ -324,6 +329,17 @@ class ExtendedKalmanFilter:
         qn, Pn = _joseph(z, zP, ym - yz, Hz, self.R, casadi.solve, casadi.SX.eye(n))
         self.filter_function = F("ekf_step", [q, P, u, ym], [qn, Pn], ["q", "P", "u", "y"],
                                  ["q_next", "P_next"])
+        # the same step as generated code evaluates it (scalar order, 1 x 1 solve as a
+        # division, symmetrised): step_checked uses it, so the Python reference and the C
+        # agree to rounding (numpy's BLAS orders the sums differently)
+        Ps = casadi.SX.sym("P", n, n)
+        qp_s, A_s = self._predict(q, u)
+        Pp_s = casadi.mtimes(casadi.mtimes(A_s, Ps), A_s.T) + casadi.DM(self.Q)
+        yp_s, H_s = self._observe(qp_s)
+        qn_s, Pn_s = _joseph(qp_s, Pp_s, ym - yp_s, H_s, casadi.DM(self.R), _solve,
+                             casadi.DM.eye(n))
+        self._full_step = F("ekf_full_step", [q, Ps, u, ym], [qp_s, Pp_s, qn_s,
+                                                              (Pn_s + Pn_s.T) / 2])
 
     def predict(self, q, P, u: float) -> tuple[np.ndarray, np.ndarray]:
         """Propagate the estimate over one sample with the commanded ``u``."""
@@ -353,15 +369,25 @@ class ExtendedKalmanFilter:
         """
         q, P = np.asarray(q, dtype=float), np.asarray(P, dtype=float)
         ok = bool(np.isfinite(u) and np.all(np.isfinite(q)) and np.all(np.isfinite(P)))
+        y_arr = np.asarray(y, dtype=float).ravel()
+        if ok and y_arr.size == self.m and np.all(np.isfinite(y_arr)):
+            qp, Pp, qn, Pn = (np.asarray(v) for v in self._full_step(q, P, float(u), y_arr))
+            qp = qp.ravel()
+            if np.all(np.isfinite(qn)) and np.all(np.isfinite(Pn)):
+                return qn.ravel(), Pn, True
+            if not (np.all(np.isfinite(qp)) and np.all(np.isfinite(Pp))):
+                self.rejections += 1
+                return q, P, False
+            self.rejections += 1       # the update failed: keep the prediction
+            return qp, Pp, False
         if ok:
             qp, Pp = self.predict(q, P, u)
             ok = bool(np.all(np.isfinite(qp)) and np.all(np.isfinite(Pp)))
         if not ok:
             self.rejections += 1
             return q, P, False
-        qn, Pn, accepted = self.update(qp, Pp, y)
-        self.rejections += not accepted
-        return qn, Pn, accepted
+        self.rejections += 1           # a missed measurement: prediction only
+        return qp, Pp, False
 
     def step(self, q, P, u: float, y) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`step_checked` without the flag."""

@@ -11,7 +11,8 @@ from lie_reduce.errors import SpecError
 from lie_reduce.expressions import parse_expression
 
 DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
-                 "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std")
+                 "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std",
+                 "ekf_substeps")
 OBSERVERS = ("ekf", "luenberger")
 
 
@@ -29,6 +30,7 @@ class DesignOptions:
     gains: tuple | None = None
     ekf_initial_std: tuple | None = None   # per reduced coordinate, for the EKF's P0
     ekf_process_std: tuple | None = None   # per reduced coordinate and sample
+    ekf_substeps: int = 4               # RK4 steps per sample in the EKF's model
     uncertain: tuple | None = None      # (parameter name, low, high)
 
 
@@ -74,6 +76,12 @@ def read_options(spec) -> DesignOptions:
     for key in ("poles", "observer_poles"):
         if key in out and any(p >= 0 for p in out[key]):
             raise fail("poles must be negative (stable, in 1/time units)", "design", key)
+    if "ekf_substeps" in block:
+        value = block["ekf_substeps"]
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 64:
+            raise fail("expected a whole number of RK4 steps from 1 to 64", "design",
+                       "ekf_substeps")
+        out["ekf_substeps"] = value
     if "lqr" in block:
         lqr = block["lqr"]
         if not isinstance(lqr, dict) or set(lqr) != {"Q", "R"}:

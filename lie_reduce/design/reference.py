@@ -92,7 +92,8 @@ class ReferenceController:
             self.ekf = ExtendedKalmanFilter(fl.state, sys[0], sys[1], fl.output, values,
                                             opt.step, measurement_variance=noise_var,
                                             process_covariance=np.diag(qn),
-                                            initial_covariance=np.diag(p0))
+                                            initial_covariance=np.diag(p0),
+                                            substeps=opt.ekf_substeps)
 
     # -- the two calls of the C API --------------------------------------------------------
     def init(self, y0: float) -> Memory:
