@@ -59,7 +59,8 @@ def _parser() -> argparse.ArgumentParser:
         description="Generate the design's discrete observer-based controller as C99 "
                     "(<name>.h/.c with the init/step API, CasADi's C, a Makefile for static "
                     "and shared libraries) and a .casadi serialisation.")
-    gen.add_argument("spec", metavar="SPEC", help="task spec YAML file with output and design")
+    gen.add_argument("spec", metavar="SPEC", help="task spec YAML file: with output and design "
+                     "(the observer-based controller) or with a certified reduce controller")
     gen.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
     gen.add_argument("--observer", choices=("ekf", "luenberger"),
                      help="override the design's observer")

@@ -11,6 +11,12 @@ step), a ``Makefile`` (static and shared library) and ``<name>_step.casadi`` /
     void needle_planar_init(double state[...], const double meas0[...]);
     int  needle_planar_step(double state[...], const double meas[...], double input[...]);
 
+A spec with ``output:`` and ``design:`` gets that design's observer-based controller; any
+other spec gets the certified static feedback of :func:`lie_reduce.reduce`
+(:mod:`lie_reduce.codegen.pose`: measurement the full pose, R row-major then p, input the
+spec's inputs, ``N_STATE`` 1 unused double); a spec with neither raises
+:class:`~lie_reduce.codegen.pose.CodegenError` (a :class:`~lie_reduce.errors.SpecError`).
+
 :mod:`lie_reduce.codegen.loader` compiles the result and calls it through ctypes.
 """
 from __future__ import annotations
@@ -20,28 +26,59 @@ from dataclasses import replace
 from lie_reduce.codegen.config import CFLAGS, OBSERVERS, CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import (CasadiController, ControllerFunctions,
                                           controller_functions)
+from lie_reduce.codegen.pose import CodegenError, PoseFunctions, pose_functions
 
 __all__ = ["codegen", "CodegenConfig", "CodegenResult", "ControllerFunctions",
-           "controller_functions", "CasadiController", "CFLAGS", "OBSERVERS"]
+           "controller_functions", "CasadiController", "CFLAGS", "OBSERVERS",
+           "CodegenError", "PoseFunctions", "pose_functions", "has_design"]
+
+
+def has_design(spec) -> bool:
+    """True for a spec that takes the design path (``output:`` and a ``design:`` block)."""
+    return bool(spec.output) and "design" in spec.blocks
 
 
 def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
-            **options) -> CodegenResult:
-    """Generate the C controller of ``spec``'s design into ``out_dir``.
+            reduction=None, **options) -> CodegenResult:
+    """Generate the C controller of ``spec`` (its design, else reduce's) into ``out_dir``.
 
     Parameters
     ----------
-    spec : TaskSpec, path or YAML text with ``output:`` and ``design:`` (ignored if
-        ``design`` is given)
+    spec : TaskSpec, path or YAML text (ignored if ``design`` or ``reduction`` is given).
+        With ``output:`` and ``design:``: the design's observer-based controller; otherwise
+        the certified controller of ``reduce`` (CodegenError if there is none)
     out_dir : directory to write (created if missing; files of the same names are replaced)
     config : :class:`CodegenConfig`; keyword ``options`` override its fields
         (e.g. ``observer="luenberger"``)
     design : an already computed :class:`~lie_reduce.design.Design` (saves its ~5 s)
+    reduction : an already computed :class:`~lie_reduce.reduction.Reduction` of a spec
+        without a design (the reduce path)
     """
     from lie_reduce.codegen.writer import write
     config = replace(config or CodegenConfig(), **options)
     if design is None:
         import lie_reduce
+        if reduction is None:
+            from lie_reduce.check import as_spec
+            spec = as_spec(spec)
+            if not has_design(spec):
+                reduction = lie_reduce.reduce(spec)
+        if reduction is not None:
+            return _codegen_reduce(reduction, out_dir, config)
         design = lie_reduce.design(spec)
     functions = controller_functions(design, config.observer, config.name)
     return write(design, functions, out_dir, config)
+
+
+def _codegen_reduce(reduction, out_dir, config: CodegenConfig) -> CodegenResult:
+    from lie_reduce.codegen.pose import pose_docs
+    from lie_reduce.codegen.templates import HEADER_POSE, SOURCE_POSE
+    from lie_reduce.codegen.writer import write
+    if config.observer is not None:
+        raise CodegenError(f"observer {config.observer!r} applies to a design only: this spec "
+                           f"has no 'output:' with 'design:', its controller is reduce's static "
+                           f"feedback of the full pose; drop the observer option",
+                           file=reduction.spec.file, field="design")
+    functions = pose_functions(reduction, config.name)
+    return write(None, functions, out_dir, config, docs=pose_docs(functions, config),
+                 templates=(HEADER_POSE, SOURCE_POSE))

@@ -97,9 +97,12 @@ def _wrap(text: str, width: int = 96) -> str:
     return "\n".join(out) + "\n"
 
 
-def write(design, functions: ControllerFunctions, out_dir, config: CodegenConfig
-          ) -> CodegenResult:
+def write(design, functions: ControllerFunctions, out_dir, config: CodegenConfig, *,
+          docs: dict | None = None, templates=(HEADER, SOURCE)) -> CodegenResult:
     """Write every file of the controller into ``out_dir`` (created if missing).
+
+    ``docs`` (the header's documentation) defaults to the design's; ``templates`` are the
+    header and wrapper templates (the reduce path passes its own, with ``design=None``).
 
     The files are written into a staging folder beside ``out_dir`` and moved in only when all
     of them exist, so a failure leaves nothing half written.
@@ -108,7 +111,7 @@ def write(design, functions: ControllerFunctions, out_dir, config: CodegenConfig
     out_dir.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{functions.name}-", dir=out_dir))
     try:
-        staged = _write_into(design, functions, stage, config)
+        staged = _write_into(design, functions, stage, config, docs, templates)
         files = {}
         for role, path in staged.items():
             final = out_dir / path.name
@@ -121,7 +124,9 @@ def write(design, functions: ControllerFunctions, out_dir, config: CodegenConfig
 
 
 def _write_into(design, functions: ControllerFunctions, out_dir: Path,
-                config: CodegenConfig) -> dict:
+                config: CodegenConfig, docs: dict | None = None,
+                templates=(HEADER, SOURCE)) -> dict:
+    header, source = templates
     name = functions.name
     casadi_name = f"{name}_casadi"
     gen = casadi.CodeGenerator(casadi_name, CASADI_OPTIONS)
@@ -135,12 +140,12 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
              "n_state": functions.n_state, "n_input": functions.n_input,
              "step_fn": functions.step.name(), "init_fn": functions.init.name(),
              "cc": config.cc, "cflags": " ".join(config.cflags),
-             **_docs(design, functions, config)}
+             **(_docs(design, functions, config) if docs is None else docs)}
     files = {"header": out_dir / f"{name}.h", "source": out_dir / f"{name}.c",
              "casadi_header": out_dir / f"{casadi_name}.h", "casadi_source": csrc,
              "makefile": out_dir / "Makefile"}
-    files["header"].write_text(_wrap(HEADER.substitute(subst)))
-    files["source"].write_text(SOURCE.substitute(subst))
+    files["header"].write_text(_wrap(header.substitute(subst)))
+    files["source"].write_text(source.substitute(subst))
     files["makefile"].write_text(MAKEFILE.substitute(subst))
     if config.serialise:
         for role, f in (("casadi_step", functions.step), ("casadi_init", functions.init)):
