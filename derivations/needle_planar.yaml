@@ -25,3 +25,8 @@ design:
   ekf_initial_std: [3, 10*pi/180, 30*pi/180]   # mm, rad, rad: the spread of the start grid
   ekf_process_std: [1e-4, 1e-4, 3.2e-4]        # mm, rad, rad per mm of insertion
   ekf_substeps: 1         # RK4 steps per 1 mm in the EKF model (200 grid runs: 99 % with 1, 2 or 4)
+study:                    # lie-reduce simulate (issue 6): the campaigns of 3.4, 120 mm each
+  grid: {x0: [-3, 3], pitch_deg: [-10, 10], roll_deg: [-30, 30], levels: 10, repeats: 10}
+  kappa: {kind: kappa, controller_kappa_ratio: [1.2, 0.8], vary: plant}   # plant kappa off
+  kappa_redesign: {kind: kappa, controller_kappa_ratio: [1.2, 0.8], vary: controller}
+  figure3_4: {kind: single, start: [-3, 2, 15], loops: [open, closed]}

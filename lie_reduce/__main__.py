@@ -65,6 +65,17 @@ def _parser() -> argparse.ArgumentParser:
     gen.add_argument("--observer", choices=("ekf", "luenberger"),
                      help="override the design's observer")
     gen.add_argument("--json", action="store_true", help="print what was written as JSON")
+    sim = commands.add_parser(
+        "simulate", help="run a study: the needle campaign in the loop with the generated C",
+        description="Run a study of the spec's 'study:' block (grid, kappa, kappa_redesign, "
+                    "figure3_4) with the generated controller in the loop on the simulated "
+                    "needle; reproducible for a seed, both cores used.")
+    sim.add_argument("spec", metavar="SPEC", help="task spec YAML file with design and study")
+    sim.add_argument("--study", default="grid", help="study name (default grid)")
+    sim.add_argument("--runs", type=int, help="only the first N runs")
+    sim.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    sim.add_argument("--save", metavar="FILE.npz", help="save the trajectories")
+    sim.add_argument("--json", action="store_true", help="print one JSON document")
     return parser
 
 
@@ -127,8 +138,43 @@ def _cmd_codegen(args) -> int:
     return EXIT_OK
 
 
+def _progress_bar(stream=sys.stderr):
+    """A one-line progress bar on a terminal; nothing when output is not a terminal."""
+    if not stream.isatty():
+        return None
+
+    def show(done: int, total: int) -> None:
+        width = 30
+        filled = width * done // max(total, 1)
+        stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs")
+        if done >= total:
+            stream.write("\n")
+        stream.flush()
+    return show
+
+
+def _cmd_simulate(args) -> int:
+    from lie_reduce.simulation import simulate
+    if args.runs is not None and args.runs < 1:
+        raise LieReduceUsage("--runs must be at least 1")
+    result = simulate(args.spec, study=args.study, runs=args.runs, seed=args.seed,
+                      progress=_progress_bar(), save=args.save)
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(f"{doc['study']}: {doc['runs']} runs, converged {doc['converged']} "
+              f"({doc['converged_fraction']:.4f}), diverged {doc['diverged']}, "
+              f"non-finite {doc['nonfinite']}, {doc['wall_s']:.3f} s")
+    return EXIT_OK
+
+
+class LieReduceUsage(LieReduceError, ValueError):
+    """A command-line argument out of range."""
+
+
 COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design,
-            "codegen": _cmd_codegen}
+            "codegen": _cmd_codegen, "simulate": _cmd_simulate}
 
 
 def main(argv: list[str] | None = None) -> int:

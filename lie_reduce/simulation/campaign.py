@@ -1,0 +1,248 @@
+"""``simulate(spec, study)``: run a named study of the design's controller on the needle plant."""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lie_reduce.simulation import native, reference
+from lie_reduce.simulation.studies import Study, get_study, expand
+
+__all__ = ["simulate", "StudyResult", "load_design"]
+
+_DESIGNS: dict = {}
+_NATIVE: dict = {}
+
+
+@dataclass
+class StudyResult:
+    """The outcome of a study. ``to_json()`` is what ``lie-reduce simulate --json`` prints."""
+
+    study: Study
+    seed: int
+    backend: str
+    x_end: np.ndarray
+    flags: np.ndarray
+    group: np.ndarray
+    groups: list
+    start: np.ndarray
+    plant_kappa: np.ndarray
+    controller_kappa: float
+    wall_s: float
+    setup_s: float
+    threads: int
+    x_traj: np.ndarray | None = None
+    u_traj: np.ndarray | None = None
+    saved: str | None = None
+    group_controller_kappa: list = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def runs(self) -> int:
+        return len(self.x_end)
+
+    def _counts(self, mask) -> dict:
+        x, f = self.x_end[mask], self.flags[mask]
+        nonfinite = (f & native.NONFINITE) != 0
+        nonfinite |= ~np.isfinite(x)
+        ok = ~nonfinite
+        conv = int(np.sum(ok & (np.abs(np.where(ok, x, 0)) <= self.study.converged_tol)))
+        div = int(np.sum(ok & (np.abs(np.where(ok, x, 0)) > self.study.diverged_tol)))
+        n = int(mask.sum())
+        finite = np.abs(x[ok])
+        return {"runs": n, "converged": conv, "diverged": div,
+                "nonfinite": int(nonfinite.sum()),
+                "converged_fraction": conv / n if n else 0.0,
+                "controller_codes": int(np.sum((f & native.CODE) != 0)),
+                "max_abs_x_end": float(finite.max()) if finite.size else None,
+                "mean_abs_x_end": float(finite.mean()) if finite.size else None}
+
+    @property
+    def converged(self) -> int:
+        return self._counts(np.ones(self.runs, bool))["converged"]
+
+    @property
+    def diverged(self) -> int:
+        return self._counts(np.ones(self.runs, bool))["diverged"]
+
+    @property
+    def nonfinite(self) -> int:
+        return self._counts(np.ones(self.runs, bool))["nonfinite"]
+
+    @property
+    def converged_fraction(self) -> float:
+        return self._counts(np.ones(self.runs, bool))["converged_fraction"]
+
+    def to_json(self) -> dict:
+        out = {"study": self.study.name, **self._counts(np.ones(self.runs, bool)),
+               "wall_s": self.wall_s, "setup_s": self.setup_s, "seed": self.seed,
+               "backend": self.backend, "threads": self.threads,
+               "controller_kappa": self.controller_kappa}
+        if len(self.groups) > 1:
+            out["groups"] = {}
+            for i, name in enumerate(self.groups):
+                m = self.group == i
+                entry = self._counts(m)
+                entry["plant_kappa"] = float(self.plant_kappa[m][0]) if m.any() else None
+                if self.group_controller_kappa:
+                    entry["controller_kappa"] = self.group_controller_kappa[i]
+                if self.study.kind == "single" and m.any():
+                    entry["x_end"] = float(self.x_end[m][0])
+                out["groups"][name] = entry
+        if self.saved:
+            out["saved"] = self.saved
+        out.update(self.extra)
+        return out
+
+
+def load_design(spec):
+    """``lie_reduce.design(spec)``, memoised for a path (by path and modification time)."""
+    import lie_reduce
+    if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
+        return spec
+    key = None
+    if isinstance(spec, (str, os.PathLike)) and Path(spec).is_file():
+        p = Path(spec).resolve()
+        key = (str(p), p.stat().st_mtime_ns)
+        if key in _DESIGNS:
+            return _DESIGNS[key]
+    design = lie_reduce.design(spec)
+    if key is not None:
+        _DESIGNS[key] = design
+    return design
+
+
+def _kappa(design) -> float:
+    for sym, value in design.values.items():
+        if str(sym) == "kappa":
+            return float(value)
+    raise ValueError("the spec has no parameter 'kappa' (the needle's curvature): the "
+                     "simulator's plant is the needle of (2.2)")
+
+
+def _native(design):
+    key = id(design)
+    if key not in _NATIVE:
+        _NATIVE[key] = (design, native.build(design))
+    return _NATIVE[key][1]
+
+
+def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
+             progress=None, save=None, *, backend: str = "auto",
+             threads: int = 2) -> StudyResult:
+    """Run the named ``study`` of ``spec``'s designed controller on the simulated needle.
+
+    Parameters
+    ----------
+    spec : path, YAML text, TaskSpec, or an already computed Design
+    study : ``grid``, ``kappa``, ``figure3_4`` or a study named in the spec's ``study:``
+    runs : the first N runs of the grid (for ``kappa``: of each side); None: all
+    seed : noise seed; run i's noise is a function of (seed, i) only (bit-for-bit repeatable)
+    progress : optional ``callback(done, total)``
+    save : optional ``.npz`` path for the trajectories (x per sample, u, starts, x_end)
+    backend : ``c`` (generated controller and plant in a threaded C loop), ``python``
+        (:class:`~lie_reduce.design.reference.ReferenceController`, numpy plant) or ``auto``
+        (``c`` if a C compiler is found)
+    threads : threads of the C loop
+    """
+    t_setup = time.perf_counter()
+    design = load_design(spec)
+    block = design.reduction.spec.blocks.get("study")
+    st = get_study(study, block)
+    kappa = _kappa(design)
+    table = expand(st, kappa, runs)
+    noise = float(st.noise if st.noise is not None else design.options.noise)
+    if backend == "auto":
+        from lie_reduce.codegen.loader import compiler
+        try:
+            compiler()
+            backend = "c"
+        except RuntimeError:
+            backend = "python"
+    n, length = len(table), st.length
+    want_traj = save is not None
+    if backend not in ("c", "python"):
+        raise ValueError(f"unknown backend {backend!r} (auto, c, python)")
+    # one controller per group: the designed one, or (kappa, vary: controller) a redesign
+    if st.kind == "kappa" and st.vary == "controller":
+        designs = [scaled_design(design, r) for r in st.controller_kappa_ratio]
+    else:
+        designs = [design] * len(table.groups)
+    runners = [_runner(backend, d) for d in designs]
+    setup_s = time.perf_counter() - t_setup
+    t0 = time.perf_counter()
+    out = [np.zeros(n), np.zeros(n, dtype=np.int32),
+           np.zeros((n, length + 1)) if want_traj or backend == "python" else None,
+           np.zeros((n, length)) if want_traj or backend == "python" else None]
+    done = 0
+    if progress is not None:
+        progress(0, n)
+    chunk = n if (progress is None and backend == "c") else (
+        max(500, -(-n // 20)) if backend == "c" else 1) or 1
+    for g, run_rows in enumerate(runners):
+        rows = np.flatnonzero(table.group == g)
+        for a in range(0, len(rows), chunk):
+            idx = rows[a:a + chunk]
+            x, f, xt, ut = run_rows(table.take(idx), seed, length, noise, threads,
+                                    out[2] is not None)
+            out[0][idx], out[1][idx] = x, f
+            if out[2] is not None:
+                out[2][idx], out[3][idx] = xt, ut
+            done += len(idx)
+            if progress is not None:
+                progress(done, n)
+    wall = time.perf_counter() - t0
+    x_end, flags, xt, ut = out
+    if backend == "python":
+        threads = 1
+    result = StudyResult(st, seed, backend, x_end, flags, table.group, table.groups,
+                         table.start, table.plant_kappa, kappa, wall, setup_s, threads,
+                         xt, ut, group_controller_kappa=[_kappa(d) for d in designs])
+    if save is not None:
+        np.savez_compressed(save, x=xt, u=ut, x_end=x_end, flags=flags, start=table.start,
+                            plant_kappa=table.plant_kappa, group=table.group,
+                            groups=np.array(table.groups), open_loop=table.open_loop,
+                            run_index=table.run_index, seed=seed, study=st.name)
+        result.saved = str(save)
+    return result
+
+
+def _runner(backend, design):
+    """``run(rows, seed, length, noise, threads, trajectories) -> (x_end, flags, xt, ut)``."""
+    if backend == "c":
+        lib = _native(design)
+        return lib.run
+    from lie_reduce.design.reference import ReferenceController
+    controller = ReferenceController(design)
+
+    def run(rows, seed, length, noise, threads, trajectories):
+        return reference.run(controller, rows, seed, length, noise)
+    return run
+
+
+def scaled_design(design, ratio: float):
+    """The design of the same spec with its parameter ``kappa`` multiplied by ``ratio``
+    (expressions in kappa, e.g. the poles, follow it); memoised."""
+    import yaml
+
+    import lie_reduce
+    spec = design.reduction.spec
+    key = ("scaled", id(design), float(ratio))
+    if key in _DESIGNS:
+        return _DESIGNS[key][1]
+    text = Path(spec.file).read_text(encoding="utf-8")
+    doc = yaml.safe_load(text)
+    params = dict(doc["parameters"])
+    value = params["kappa"]
+    if isinstance(value, dict):
+        value = dict(value, value=f"({value['value']})*({ratio!r})")
+    else:
+        value = f"({value})*({ratio!r})"
+    params["kappa"] = value
+    doc["parameters"] = params
+    scaled = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False))
+    _DESIGNS[key] = (design, scaled)
+    return scaled
