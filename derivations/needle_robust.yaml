@@ -16,14 +16,14 @@ output: p[0]      # mm, the tip's distance from the y-z plane, measured by stere
 task: (1 - e1.T @ R.T @ e1) + 0.5 * (e1.T @ p)**2
 design:
   step: 1                 # mm of insertion per sample (zero-order hold on u)
-  poles: [-12*kappa, -13*kappa, -14*kappa]   # 1/mm, of A - BK; ~10x kappa (see notes)
+  poles: [-16*kappa, -17*kappa, -18*kappa]   # 1/mm, of A - BK (grid campaign: 12x -> 97 %, 16x -> 99.4 %)
   observer: ekf           # ekf on (x, beta, gamma), or luenberger on s (thesis 3.8)
   observer_poles: [-30*kappa, -31*kappa, -32*kappa]   # 1/mm, Luenberger fallback/ROA
   noise: 1                # mm, tip measurement noise bound (uniform +-noise)
   input_limit: 0.5        # rad/mm, |u| saturation
   s_limit: 0.95           # fraction of the invertible range kept for demanded states
   ekf_initial_std: [3, 10*pi/180, 30*pi/180]   # mm, rad, rad: the spread of the start grid
-  ekf_process_std: [1e-4, 1e-4, 3.2e-4]        # mm, rad, rad per mm of insertion
+  ekf_process_std: [1e-2, 2e-3, 5e-3]          # mm, rad, rad per mm of insertion
   ekf_substeps: 1         # RK4 steps per 1 mm in the EKF model (200 grid runs: 99 % with 1, 2 or 4)
   gains: [0.1467, 4.139, 0.3197]   # Kbar in the robust coordinates (3.10), to certify
 uncertain:

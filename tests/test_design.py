@@ -85,7 +85,7 @@ def test_gains_place_the_requested_poles():
     d = planar()
     A, B = np.array(d.linearization.A, dtype=float), np.array(d.linearization.B, dtype=float)
     poles = np.sort(np.linalg.eigvals(A - B @ d.K).real)
-    assert np.allclose(poles, np.sort([-12 * KAPPA, -13 * KAPPA, -14 * KAPPA]), rtol=1e-6)
+    assert np.allclose(poles, np.sort([-16 * KAPPA, -17 * KAPPA, -18 * KAPPA]), rtol=1e-6)
     Ad = np.array(d.discrete["Ad"])
     Bd = np.array(d.discrete["Bd"])
     assert np.all(np.abs(np.linalg.eigvals(Ad - Bd @ np.array(d.discrete["K"]))) < 1)

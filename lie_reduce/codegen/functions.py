@@ -88,9 +88,20 @@ def controller_functions(design, observer: str | None = None, name: str | None =
             out.append(sj)
         return casadi.vertcat(*out)
 
+    def nu(s):
+        # the reference's nested saturation: the demanded last state is limited
+        kn, bound = float(ref.Kd[-1]), bounds[k - 1]
+        if bound is None or kn == 0:
+            return casadi.mtimes(-Kd, s)
+        demand = -casadi.mtimes(Kd[:, :k - 1], s[:k - 1]) / kn
+        lohi = bound(s[:k - 1])
+        demand = casadi.fmin(casadi.fmax(demand, casadi.fmin(lohi[0], lohi[1])),
+                             casadi.fmax(lohi[0], lohi[1]))
+        return -kn * (s[k - 1] - demand)
+
     def control(s, q):
         a_b = ab(q)
-        u = (casadi.mtimes(-Kd, s) - a_b[0]) / a_b[1]
+        u = (nu(s) - a_b[0]) / a_b[1]
         if np.isfinite(limit):
             u = casadi.fmin(casadi.fmax(u, -limit), limit)
         return u

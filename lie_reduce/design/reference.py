@@ -143,5 +143,21 @@ class ReferenceController:
         """
         q = self.q_of_s(*s) if q is None else q
         a, b = self.ab(*q)
-        u = (-self.Kd @ s - a) / b
+        u = (self.nu(s) - a) / b
         return float(np.clip(u, -self.input_limit, self.input_limit))
+
+    def nu(self, s) -> float:
+        """nu = -K_d s with the demanded last state saturated (a nested saturation).
+
+        -K s = -k_n (s_n - d) with the demand d = -(k_1 s_1 + ... ) / k_n; d is limited to
+        the range where the inverse map stays defined (s_limit of it), so the loop never asks
+        for a roll the chart cannot represent (the needle notes' 0.95 kappa cos(beta)).
+        """
+        s = np.asarray(s, dtype=float)
+        kn, bound = self.Kd[-1], self.bounds[-1]
+        if bound is None or kn == 0:
+            return float(-self.Kd @ s)
+        demand = -(self.Kd[:-1] @ s[:-1]) / kn
+        lo, hi = bound(*s[:-1])
+        demand = min(max(demand, min(lo, hi)), max(lo, hi))
+        return float(-kn * (s[-1] - demand))
