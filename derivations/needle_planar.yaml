@@ -23,7 +23,7 @@ design:
   input_limit: 0.5        # rad/mm, |u| saturation
   s_limit: 0.95           # fraction of the invertible range kept for demanded states
   ekf_initial_std: [3, 10*pi/180, 30*pi/180]   # mm, rad, rad: the spread of the start grid
-  ekf_process_std: [1e-2, 2e-3, 5e-3]          # mm, rad, rad per mm of insertion
+  ekf_process_std: [1e-2, 2e-2, 4e-2]          # mm, rad, rad per mm (covers a 20 % kappa error)
   ekf_substeps: 1         # RK4 steps per 1 mm in the EKF model (200 grid runs: 99 % with 1, 2 or 4)
 study:                    # lie-reduce simulate (issue 6): the campaigns of 3.4, 120 mm each
   grid: {x0: [-3, 3], pitch_deg: [-10, 10], roll_deg: [-30, 30], levels: 10, repeats: 10}
