@@ -65,7 +65,7 @@ def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
                 reduction = lie_reduce.reduce(spec)
         if reduction is not None:
             return _codegen_reduce(reduction, out_dir, config)
-        design = lie_reduce.design(spec)
+        design = lie_reduce.design(spec, regions=False)
     functions = controller_functions(design, config.observer, config.name)
     return write(design, functions, out_dir, config)
 

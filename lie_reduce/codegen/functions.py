@@ -141,9 +141,11 @@ def controller_functions(design, observer: str | None = None, name: str | None =
         n_state = k + 1
         state = casadi.SX.sym("state", n_state)
         s = saturate(state[:k])
-        u = control(s, q_of_s(s))
-        nu = casadi.mtimes(-Kd, s)
-        s_next = casadi.mtimes(Ad, s) + Bd * nu + Ld * (y - casadi.mtimes(Cd, s))
+        q_hat = q_of_s(s)
+        u = control(s, q_hat)
+        a_b = ab(q_hat)
+        nu_applied = a_b[0] + a_b[1] * u      # the nu of the input actually applied
+        s_next = casadi.mtimes(Ad, s) + Bd * nu_applied + Ld * (y - casadi.mtimes(Cd, s))
         state_next = casadi.vertcat(s_next, u)
         init_state = casadi.vertcat(y0, casadi.DM.zeros(k - 1, 1), 0.0)
         layout = tuple([f"s_hat[{sym}]" for sym in fl.s_symbols] + ["u_held"])

@@ -48,8 +48,8 @@ class Design:
     K: np.ndarray
     L: np.ndarray
     discrete: dict                  # step, Ad, Bd, Cd, K, L
-    region: RegionOfAttraction      # the thesis's analysis in s
-    scaled_region: RegionOfAttraction   # the same in T s, T chosen to enlarge the set
+    region: RegionOfAttraction | None   # the thesis's analysis in s (None: not asked for)
+    scaled_region: RegionOfAttraction | None   # the same in T s, T chosen to enlarge it
     empirical: dict | None          # coordinate -> largest |q_i| alone that converged in sims
     robust: RobustForm | None
     routh: object | None            # the Routh-Hurwitz analysis (routh_hurwitz.py)
@@ -57,7 +57,7 @@ class Design:
     @property
     def certificate_consistent(self) -> bool | None:
         """The certified bounds lie inside the empirical ones (else the certificate is wrong)."""
-        if self.empirical is None:
+        if self.empirical is None or self.region is None:
             return None
         return all(r.bounds[c] <= self.empirical[c] for c in self.empirical
                    for r in (self.region, self.scaled_region))
@@ -78,10 +78,9 @@ class Design:
                               "s_limit": self.options.s_limit,
                               "discrete": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                            for k, v in self.discrete.items()}},
-               "region_of_attraction": {**self.region.to_json(),
-                                        "scaled": self.scaled_region.to_json(),
-                                        "empirical": self.empirical,
-                                        "consistent": self.certificate_consistent}}
+               "region_of_attraction": None if self.region is None else {
+                   **self.region.to_json(), "scaled": self.scaled_region.to_json(),
+                   "empirical": self.empirical, "consistent": self.certificate_consistent}}
         if self.routh is not None:
             out["routh_hurwitz"] = self.routh.to_json()
         if self.robust is not None:
@@ -128,12 +127,15 @@ def _system(red: Reduction):
     return state, drift, name, field, h
 
 
-def design(spec) -> Design:
+def design(spec, regions: bool = True) -> Design:
     """Feedback linearisation, observer-based controller, region of attraction, robustness.
 
     Parameters
     ----------
     spec : TaskSpec, path or YAML text (with ``output:`` and a ``design:`` block)
+    regions : bool
+        Compute the regions of attraction (certified, rescaled, empirical): about 4 s for the
+        needle. Code generation and simulation need only the controller and pass False.
     """
     spec = as_spec(spec)
     red = reduce(spec)
@@ -170,12 +172,13 @@ def design(spec) -> Design:
     discrete = {"step": options.step, "Ad": np.asarray(model.Ad), "Bd": np.asarray(model.Bd),
                 "Cd": np.asarray(model.Cd), "K": np.atleast_2d(Kd.K),
                 "L": np.asarray(obs.Ld).reshape(-1, 1)}
-    region = region_of_attraction(fl, K, L, values)
-    slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
-    empirical = None
-    if fl.inverse is not None:
-        empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)
-    scaled = best_scaled_region(fl, K, L, values, slowest, empirical)
+    region = scaled = empirical = None
+    if regions:
+        region = region_of_attraction(fl, K, L, values)
+        slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
+        if fl.inverse is not None:
+            empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)
+        scaled = best_scaled_region(fl, K, L, values, slowest, empirical)
     robust, routh = None, None
     if options.uncertain is not None:
         robust, routh = _robust(spec, options, state, drift, field, h)

@@ -121,7 +121,10 @@ class ReferenceController:
         # predictor form (the gains of control.dlqe): s_hat is the prediction for this sample
         s = self.saturate(memory.estimate)
         u = self.input(s)
-        s_next = self.Ad @ s + self.Bd * (-self.Kd @ s) + self.Ld * (y - self.Cd @ s)
+        # the observer is driven by the nu of the input actually applied (after the nested
+        # saturation and the clip), not by the unsaturated -K s
+        a, b = self.ab(*self.q_of_s(*s))
+        s_next = self.Ad @ s + self.Bd * (a + b * u) + self.Ld * (y - self.Cd @ s)
         return Memory(s_next, None, u), u, 0
 
     # -- pieces ----------------------------------------------------------------------------

@@ -27,6 +27,8 @@ def design_text(d) -> str:
                f"Luenberger L = {_fmt(d.L)}")
     out.append(f"  discretised for step {opt.step}: Kd = {_fmt(d.discrete['K'])}, "
                f"Ld = {_fmt(d.discrete['L'])}")
+    if roa is None:
+        return "\n".join(out)
     out.append(f"region of attraction (3.3.2)  d = {roa.d:.6g} (bound {roa.d_bound:.6g} from the "
                f"singular set), c = {roa.c:.4g}, a = {roa.a:g}, b = {roa.b:.4g}")
     out.append("  certified alone: " + ", ".join(f"|{k}| <= {v:.4g}" for k, v in roa.bounds.items()))

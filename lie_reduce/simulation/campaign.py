@@ -109,7 +109,7 @@ def load_design(spec):
         key = (str(p), p.stat().st_mtime_ns)
         if key in _DESIGNS:
             return _DESIGNS[key]
-    design = lie_reduce.design(spec)
+    design = lie_reduce.design(spec, regions=False)
     if key is not None:
         _DESIGNS[key] = design
     return design
@@ -243,6 +243,6 @@ def scaled_design(design, ratio: float):
         value = f"({value})*({ratio!r})"
     params["kappa"] = value
     doc["parameters"] = params
-    scaled = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False))
+    scaled = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False), regions=False)
     _DESIGNS[key] = (design, scaled)
     return scaled
