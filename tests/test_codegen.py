@@ -18,16 +18,15 @@ from pathlib import Path
 import casadi
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 import lie_reduce
+from c_helpers import assert_compiles_strictly, cc
 from lie_reduce.codegen import CFLAGS, CasadiController, CodegenConfig, codegen
 from lie_reduce.codegen.functions import bound_expressions, controller_functions
-from lie_reduce.codegen.loader import compiler, load
+from lie_reduce.codegen.loader import load
 from lie_reduce.design.reference import ReferenceController, _bounds
-from lie_reduce.groups import SE3
+from needle_loop import insert
 
-KAPPA = 1 / 122
 GOLDEN = Path(__file__).resolve().parent / "golden"
 OBSERVERS = ("ekf", "luenberger")
 SIL_TOLERANCE = 1e-12
@@ -52,12 +51,6 @@ def compiled(generated, tmp_path_factory):
     return {obs: load(r, tmp_path_factory.mktemp(f"build_{obs}")) for obs, r in generated.items()}
 
 
-def _cc(*args, cwd=None):
-    proc = subprocess.run([compiler(), *args], capture_output=True, text=True, cwd=cwd)
-    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
-    return proc
-
-
 # -- what is written, and that it compiles -------------------------------------------------
 def test_default_observer_is_the_designs(tmp_path):
     result = codegen(None, tmp_path, design=planar(), serialise=False)
@@ -79,13 +72,7 @@ def test_api_as_the_issue_states(generated):
 
 @pytest.mark.parametrize("observer", OBSERVERS)
 def test_every_generated_file_compiles_with_the_strict_flags(generated, observer, tmp_path):
-    result = generated[observer]
-    for source in sorted(result.out_dir.glob("*.c")):
-        _cc(*CFLAGS, "-c", str(source), "-o", str(tmp_path / (source.stem + ".o")))
-    for header in sorted(result.out_dir.glob("*.h")):  # each header stands alone
-        tu = tmp_path / f"only_{header.stem}.c"
-        tu.write_text(f'#include "{header.name}"\nint main(void) {{ return 0; }}\n')
-        _cc(*CFLAGS, f"-I{result.out_dir}", str(tu), "-o", str(tmp_path / "a.out"))
+    assert_compiles_strictly(generated[observer].out_dir, tmp_path)
 
 
 @pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
@@ -100,7 +87,7 @@ def test_makefile_builds_static_and_shared_library(generated, tmp_path):
     (tmp_path / "main.c").write_text(
         '#include "needle_planar.h"\nint main(void) { double s[NEEDLE_PLANAR_N_STATE], '
         'y = 1.0, u = 0.0; needle_planar_init(s, &y); return needle_planar_step(s, &y, &u); }\n')
-    _cc(*CFLAGS, f"-I{build}", str(tmp_path / "main.c"), str(build / "libneedle_planar.a"),
+    cc(*CFLAGS, f"-I{build}", str(tmp_path / "main.c"), str(build / "libneedle_planar.a"),
         "-lm", "-o", str(tmp_path / "main"))
     assert subprocess.run([str(tmp_path / "main")]).returncode == 0
     nm = subprocess.run(["nm", str(build / "libneedle_planar.a")], capture_output=True,
@@ -205,7 +192,7 @@ def test_a_million_hostile_steps_under_address_and_undefined_sanitizers(generate
     (tmp_path / "driver.c").write_text(DRIVER)
     exe = tmp_path / "driver"
     try:
-        _cc(*CFLAGS[:-1], "-O1", "-g", "-fsanitize=address,undefined",
+        cc(*CFLAGS[:-1], "-O1", "-g", "-fsanitize=address,undefined",
             "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-DSTEPS=1000000L",
             f"-DLIMIT={planar().options.input_limit!r}", f"-I{result.out_dir}",
             str(tmp_path / "driver.c"), *map(str, result.c_sources), "-lm", "-o", str(exe))
@@ -223,24 +210,6 @@ def test_a_million_hostile_steps_under_address_and_undefined_sanitizers(generate
 
 
 # -- in the loop ----------------------------------------------------------------------------
-def insert(controller, x0, pitch, roll, seed, length=120, noise=1.0):
-    """Close the loop on the exact SE(3) plant; ``controller`` has the C API's shape."""
-    rng = np.random.default_rng(seed)
-    g = np.eye(4)
-    g[:3, :3] = Rotation.from_euler("XYZ", [0, pitch, roll]).as_matrix()
-    g[0, 3] = x0
-    y = g[0, 3] + rng.uniform(-noise, noise)
-    memory = controller.init(y)
-    inputs = []
-    for _ in range(length):
-        memory, u, code = controller.step(memory, y)
-        assert code == 0 and np.isfinite(u)
-        inputs.append(u)
-        g = g @ SE3.exp(np.array([0, 0, 1, KAPPA, 0, u]))
-        y = g[0, 3] + rng.uniform(-noise, noise)
-    return g[0, 3], np.array(inputs)
-
-
 STARTS = [(-3.0, 2.0, 15.0, 0), (3.0, -10.0, 30.0, 1), (-1.5, 8.0, -25.0, 2), (0.5, 0.0, 0.0, 3),
           (2.5, 10.0, -30.0, 4)]
 SIL_RESULTS = {}

@@ -20,10 +20,11 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import lie_reduce
+from c_helpers import assert_compiles_strictly
 from lie_reduce.bridge import numeric_function
 from lie_reduce.check import as_spec
-from lie_reduce.codegen import CFLAGS, CodegenError, codegen, has_design
-from lie_reduce.codegen.loader import compiler, load
+from lie_reduce.codegen import CodegenError, codegen, has_design
+from lie_reduce.codegen.loader import load
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction import _gain_and_values
 
@@ -52,12 +53,6 @@ def generated(tmp_path_factory):
 @pytest.fixture(scope="module")
 def compiled(generated, tmp_path_factory):
     return {n: load(r, tmp_path_factory.mktemp(f"build_{n}")) for n, r in generated.items()}
-
-
-def _cc(*args):
-    proc = subprocess.run([compiler(), *args], capture_output=True, text=True)
-    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
-    return proc
 
 
 class Numeric:
@@ -127,13 +122,7 @@ def test_api_and_file_set(generated, name):
 
 @pytest.mark.parametrize("name", SPECS)
 def test_every_generated_file_compiles_with_the_strict_flags(generated, name, tmp_path):
-    result = generated[name]
-    for source in sorted(result.out_dir.glob("*.c")):
-        _cc(*CFLAGS, "-c", str(source), "-o", str(tmp_path / (source.stem + ".o")))
-    for header in sorted(result.out_dir.glob("*.h")):
-        tu = tmp_path / f"only_{header.stem}.c"
-        tu.write_text(f'#include "{header.name}"\nint main(void) {{ return 0; }}\n')
-        _cc(*CFLAGS, f"-I{result.out_dir}", str(tu), "-o", str(tmp_path / "a.out"))
+    assert_compiles_strictly(generated[name].out_dir, tmp_path)
 
 
 @pytest.mark.skipif(shutil.which("make") is None, reason="needs make")

@@ -1,41 +1,18 @@
-"""The discrete reference controller of the planar needle design, in the loop with an exact plant.
-
-The plant is the needle on SE(3) stepped exactly by the group exponential of the twist
-[0, 0, 1, kappa, 0, u] per millimetre (2.2), measured by its tip's x with uniform noise.
-"""
+"""The discrete reference controller of the planar needle design, in the loop with the exact
+SE(3) plant of needle_loop.py."""
 import functools
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 import lie_reduce
 from lie_reduce.design.reference import ReferenceController
-from lie_reduce.groups import SE3
-
-KAPPA = 1 / 122
+from needle_loop import insert
 
 
 @functools.cache
 def planar():
     return lie_reduce.design("derivations/needle_planar.yaml")
-
-
-def insert(controller, x0, pitch, roll, seed, length=120, noise=1.0):
-    rng = np.random.default_rng(seed)
-    g = np.eye(4)
-    g[:3, :3] = Rotation.from_euler("XYZ", [0, pitch, roll]).as_matrix()  # Rx Ry Rz, (3.2)
-    g[0, 3] = x0
-    y = g[0, 3] + rng.uniform(-noise, noise)
-    memory = controller.init(y)
-    inputs = []
-    for _ in range(length):
-        memory, u, code = controller.step(memory, y)
-        assert code == 0 and np.isfinite(u)
-        inputs.append(u)
-        g = g @ SE3.exp(np.array([0, 0, 1, KAPPA, 0, u]))
-        y = g[0, 3] + rng.uniform(-noise, noise)
-    return g[0, 3], np.array(inputs)
 
 
 @pytest.mark.parametrize("seed", range(4))
