@@ -162,6 +162,8 @@ def _cmd_simulate(args) -> int:
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc, indent=2))
+    elif hasattr(result, "summary"):
+        print(result.summary())
     else:
         print(f"{doc['study']}: {doc['runs']} runs, converged {doc['converged']} "
               f"({doc['converged_fraction']:.4f}), diverged {doc['diverged']}, "

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from lie_reduce.simulation import native, reference
+from lie_reduce.simulation.registry import runner_for
 from lie_reduce.simulation.studies import Study, get_study, expand
 
 __all__ = ["simulate", "StudyResult", "load_design"]
@@ -149,6 +150,10 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     threads : threads of the C loop
     """
     t_setup = time.perf_counter()
+    external = _registered(spec, study)
+    if external is not None:
+        run, task_spec, entry = external
+        return run(task_spec, study, entry, runs=runs, seed=seed, progress=progress, save=save)
     design = load_design(spec)
     block = design.reduction.spec.blocks.get("study")
     st = get_study(study, block)
@@ -208,6 +213,19 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
                             run_index=table.run_index, seed=seed, study=st.name)
         result.saved = str(save)
     return result
+
+
+def _registered(spec, study: str):
+    """(runner, TaskSpec, entry) when ``study`` is of a kind in the registry, else None."""
+    import lie_reduce
+    if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
+        return None
+    task_spec = spec if hasattr(spec, "blocks") else (
+        lie_reduce.load_spec(spec) if isinstance(spec, (str, os.PathLike))
+        and Path(spec).is_file() else lie_reduce.parse_spec(str(spec)))
+    entry = (task_spec.blocks.get("study") or {}).get(study)
+    run = runner_for(study, entry)
+    return None if run is None else (run, task_spec, entry)
 
 
 def _runner(backend, design):

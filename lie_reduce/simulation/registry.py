@@ -1,0 +1,34 @@
+"""Study kinds that other capabilities add to ``simulate`` (observers, planners, mechanics, KBVS).
+
+The needle campaigns of Chapter 3 (kinds ``grid``, ``kappa``, ``single``) are run by
+:func:`~lie_reduce.simulation.campaign.simulate` itself. A study whose ``kind`` (in the spec's
+``study:`` entry, or the default kind of a study name listed here) is registered below is handed
+to its runner instead, so a spec without a Chapter 3 design (a camera, a robot) can still be
+simulated. A runner is ``run(spec, name, entry, *, runs, seed, progress, save)`` returning an
+object with ``to_json()`` (a dict) and ``summary()`` (one line for people); targets are
+``"module:function"`` strings, imported only when used.
+"""
+from __future__ import annotations
+
+import importlib
+
+__all__ = ["STUDY_KINDS", "DEFAULT_KINDS", "runner_for"]
+
+#: kind -> "module:function"
+STUDY_KINDS: dict[str, str] = {}
+
+#: study name -> kind, for studies a spec may name without giving ``kind:``
+DEFAULT_KINDS: dict[str, str] = {}
+
+
+def runner_for(name: str, entry) -> object | None:
+    """The registered runner for study ``name`` with spec entry ``entry``, or None."""
+    kind = None
+    if isinstance(entry, dict) or hasattr(entry, "get"):
+        kind = entry.get("kind") if entry is not None else None
+    kind = kind or DEFAULT_KINDS.get(name)
+    target = STUDY_KINDS.get(kind) if kind else None
+    if target is None:
+        return None
+    module, function = target.split(":")
+    return getattr(importlib.import_module(module), function)
