@@ -24,9 +24,16 @@ design:
   s_limit: 0.95           # fraction of the invertible range kept for demanded states
   ekf_initial_std: [3, 10*pi/180, 30*pi/180]   # mm, rad, rad: the spread of the start grid
   ekf_process_std: [1e-2, 2e-2, 4e-2]          # mm, rad, rad per mm (covers a 20 % kappa error)
-  ekf_substeps: 1         # RK4 steps per 1 mm in the EKF model (200 grid runs: 99 % with 1, 2 or 4)
+  ekf_substeps: 1         # integrator steps per 1 mm in the EKF model
+  ekf_integrator: midpoint   # RK2: on the campaign as good as RK4 (grid 99.51 % vs 99.52 %), half the trig calls
 study:                    # lie-reduce simulate (issue 6): the campaigns of 3.4, 120 mm each
   grid: {x0: [-3, 3], pitch_deg: [-10, 10], roll_deg: [-30, 30], levels: 10, repeats: 10}
   kappa: {kind: kappa, controller_kappa_ratio: [1.2, 0.8], vary: plant}   # plant kappa off
   kappa_redesign: {kind: kappa, controller_kappa_ratio: [1.2, 0.8], vary: controller}
   figure3_4: {kind: single, start: [-3, 2, 15], loops: [open, closed]}
+  # the hardware of 3.4.2: a rotary stage that is rate limited and whose tip lags the base
+  sluggish: {kind: grid, hardware: {rotary_stage: {rate_limit: 0.35, torsion_lag: 3}}}
+  gaussian: {kind: grid, hardware: {tracker: {distribution: gaussian, noise: 0.5774}}}  # var 1/3
+hardware:                 # lie-reduce simulate: the simulated insertion device and tip tracker
+  tracker: {distribution: uniform}   # noise: the design's (+-1 mm, uniform)
+  rotary_stage: {}                   # rate_limit (rad/mm), torsion_lag (mm): none by default

@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 from lie_reduce.groups import SE3
 from lie_reduce.simulation import get_study, load_design, simulate
 from lie_reduce.simulation import native, plant, reference, rng
+from lie_reduce.simulation.hardware import Hardware
 from lie_reduce.simulation.studies import expand
 
 KAPPA = 1 / 122
@@ -69,8 +70,8 @@ def test_c_campaign_and_python_reference_give_the_same_runs():
     controller = ReferenceController(design)
     table = expand(get_study("grid"), KAPPA)
     rows = table.take(np.array([0, 37, 555, 999, 4400, 9999]))
-    x_c, flags_c, xt_c, ut_c = lib.run(rows, 5, 120, 1.0, 2, trajectories=True)
-    x_py, flags_py, xt_py, ut_py = reference.run(controller, rows, 5, 120, 1.0)
+    x_c, flags_c, xt_c, ut_c = lib.run(rows, 5, 120, Hardware(), 2, trajectories=True)
+    x_py, flags_py, xt_py, ut_py = reference.run(controller, rows, 5, 120, Hardware())
     assert np.max(np.abs(x_c - x_py)) < 1e-9
     assert np.max(np.abs(xt_c - xt_py)) < 1e-9 and np.max(np.abs(ut_c - ut_py)) < 1e-9
     assert np.array_equal(flags_c, flags_py)

@@ -20,6 +20,10 @@ _DEFINITION = re.compile(r"^(static int casadi_f\d+|CASADI_SYMBOL_EXPORT [\w* ]+
                          r"\(([^)]*)\)\s*\{\s*$")
 
 
+#: how the header names the EKF's integrator
+_INTEGRATOR_NAMES = {"rk4": "RK4", "midpoint": "midpoint (RK2)", "euler": "Euler"}
+
+
 def _mark_parameters_used(text: str) -> str:
     """Add ``(void)p;`` for each parameter of CasADi's multi-line function definitions.
 
@@ -59,7 +63,8 @@ def _docs(design, functions: ControllerFunctions, config: CodegenConfig) -> dict
     state = ", ".join(map(str, fl.state))
     if functions.observer == "ekf":
         P0 = ref.ekf.initial_covariance
-        observer_doc = (f"extended Kalman filter on q = ({state}): RK4 model ("
+        method = _INTEGRATOR_NAMES[ref.ekf.integrator]
+        observer_doc = (f"extended Kalman filter on q = ({state}): {method} model ("
                         f"{ref.ekf.substeps} substeps per sample) driven by the held input, "
                         f"Joseph-form update with the measurement; then s = s(q_hat) clipped "
                         f"into the invertible range (estimator saturation, 3.4.1), "

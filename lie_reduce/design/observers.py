@@ -255,10 +255,29 @@ def _joseph(q, P, innovation, H, R, solve, eye):
     return q + K @ innovation, IKH @ P @ IKH.T + K @ R @ K.T
 
 
+def _rk4(rhs, z, dt):
+    k1 = rhs(z)
+    k2 = rhs(z + dt / 2 * k1)
+    k3 = rhs(z + dt / 2 * k2)
+    k4 = rhs(z + dt * k3)
+    return z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _midpoint(rhs, z, dt):
+    return z + dt * rhs(z + dt / 2 * rhs(z))
+
+
+def _euler(rhs, z, dt):
+    return z + dt * rhs(z)
+
+
+_STAGES = {"rk4": _rk4, "midpoint": _midpoint, "euler": _euler}
+
+
 class ExtendedKalmanFilter:
     """EKF on the reduced coordinates ``q`` of ``dq/dl = f(q) + g(q) u``, ``y = h(q)``.
 
-    The one-sample model is a fixed-step RK4 built in CasADi, so code generation can reuse
+    The one-sample model is a fixed-step integrator (RK4 by default) built in CasADi, so code generation can reuse
     :attr:`step_function` ``(q, u) -> q+``, :attr:`jacobian_function` ``(q, u) -> dq+/dq``,
     :attr:`output_function` ``q -> y``, :attr:`output_jacobian_function` ``q -> dy/dq`` and
     :attr:`filter_function` ``(q, P, u, y) -> (q+, P+)`` (a whole step, no NaN guard).
@@ -272,7 +291,11 @@ class ExtendedKalmanFilter:
     step : float, sample interval over which ``u`` is held
     measurement_variance, process_covariance, initial_covariance : ``R``, ``Q`` (added per
         step), ``P0`` (kept as :attr:`initial_covariance`)
-    substeps : int, RK4 steps per sample
+    substeps : int, integrator steps per sample
+    integrator : ``rk4`` (default), ``midpoint`` or ``euler``: the one-step method of the model.
+        A stage costs one evaluation of ``f`` and ``g`` (for the needle, its sines and cosines);
+        over a sample short against the loop's time constants, the lower orders' error is far
+        below the measurement noise, and their generated step is cheaper.
 
     Examples
     --------
@@ -291,7 +314,7 @@ class ExtendedKalmanFilter:
 
     def __init__(self, coordinates, drift, input_field, output, params: Mapping, step: float,
                  *, measurement_variance, process_covariance, initial_covariance,
-                 substeps: int = 4):
+                 substeps: int = 4, integrator: str = "rk4"):
         coordinates = list(coordinates)
         outputs = list(output) if isinstance(output, (list, tuple)) else [output]
         n, m = len(coordinates), len(outputs)
@@ -306,13 +329,12 @@ class ExtendedKalmanFilter:
         h = casadi_function("output", outputs, coordinates, params)
         q, u = casadi.SX.sym("q", n), casadi.SX.sym("u")
         rhs = lambda z: f(z) + g(z) * u  # noqa: E731  (u constant over the step: ZOH)
+        if integrator not in _STAGES:
+            raise ValueError(f"unknown integrator {integrator!r} (known: {', '.join(_STAGES)})")
+        self.integrator = integrator
         z, dt = q, self.step_size / self.substeps
         for _ in range(self.substeps):
-            k1 = rhs(z)
-            k2 = rhs(z + dt / 2 * k1)
-            k3 = rhs(z + dt / 2 * k2)
-            k4 = rhs(z + dt * k3)
-            z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            z = _STAGES[integrator](rhs, z, dt)
         A, y = casadi.jacobian(z, q), h(q)
         H = casadi.jacobian(y, q)
         F = casadi.Function

@@ -12,8 +12,10 @@ from lie_reduce.expressions import parse_expression
 
 DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
                  "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std",
-                 "ekf_substeps")
+                 "ekf_substeps", "ekf_integrator")
 OBSERVERS = ("ekf", "luenberger")
+#: one-step integrators of the EKF's model; fewer stages cost fewer trigonometric calls
+EKF_INTEGRATORS = ("rk4", "midpoint", "euler")
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,8 @@ class DesignOptions:
     gains: tuple | None = None
     ekf_initial_std: tuple | None = None   # per reduced coordinate, for the EKF's P0
     ekf_process_std: tuple | None = None   # per reduced coordinate and sample
-    ekf_substeps: int = 4               # RK4 steps per sample in the EKF's model
+    ekf_substeps: int = 4               # integrator steps per sample in the EKF's model
+    ekf_integrator: str = "rk4"         # rk4, midpoint or euler
     uncertain: tuple | None = None      # (parameter name, low, high)
 
 
@@ -79,9 +82,14 @@ def read_options(spec) -> DesignOptions:
     if "ekf_substeps" in block:
         value = block["ekf_substeps"]
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 64:
-            raise fail("expected a whole number of RK4 steps from 1 to 64", "design",
+            raise fail("expected a whole number of integrator steps from 1 to 64", "design",
                        "ekf_substeps")
         out["ekf_substeps"] = value
+    if "ekf_integrator" in block:
+        if block["ekf_integrator"] not in EKF_INTEGRATORS:
+            raise fail(f"unknown integrator {block['ekf_integrator']!r} (known: "
+                       f"{', '.join(EKF_INTEGRATORS)})", "design", "ekf_integrator")
+        out["ekf_integrator"] = block["ekf_integrator"]
     if "lqr" in block:
         lqr = block["lqr"]
         if not isinstance(lqr, dict) or set(lqr) != {"Q", "R"}:

@@ -93,7 +93,8 @@ class ReferenceController:
                                             opt.step, measurement_variance=noise_var,
                                             process_covariance=np.diag(qn),
                                             initial_covariance=np.diag(p0),
-                                            substeps=opt.ekf_substeps)
+                                            substeps=opt.ekf_substeps,
+                                            integrator=opt.ekf_integrator)
 
     # -- the two calls of the C API --------------------------------------------------------
     def init(self, y0: float) -> Memory:

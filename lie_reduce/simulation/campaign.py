@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from lie_reduce.simulation import native, reference
+from lie_reduce.errors import SpecError
+from lie_reduce.simulation.hardware import Hardware, read_hardware
 from lie_reduce.simulation.registry import runner_for
 from lie_reduce.simulation.studies import Study, get_study, expand
 
@@ -40,6 +42,7 @@ class StudyResult:
     saved: str | None = None
     group_controller_kappa: list = field(default_factory=list)
     extra: dict = field(default_factory=dict)
+    hardware: Hardware = field(default_factory=Hardware)
 
     @property
     def runs(self) -> int:
@@ -81,7 +84,8 @@ class StudyResult:
         out = {"study": self.study.name, **self._counts(np.ones(self.runs, bool)),
                "wall_s": self.wall_s, "setup_s": self.setup_s, "seed": self.seed,
                "backend": self.backend, "threads": self.threads,
-               "controller_kappa": self.controller_kappa}
+               "controller_kappa": self.controller_kappa,
+               "hardware": self.hardware.to_json()}
         if len(self.groups) > 1:
             out["groups"] = {}
             for i, name in enumerate(self.groups):
@@ -155,11 +159,17 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
         run, task_spec, entry = external
         return run(task_spec, study, entry, runs=runs, seed=seed, progress=progress, save=save)
     design = load_design(spec)
-    block = design.reduction.spec.blocks.get("study")
-    st = get_study(study, block)
-    kappa = _kappa(design)
+    task_spec = design.reduction.spec
+    try:
+        st = get_study(study, task_spec.blocks.get("study"))
+        kappa = _kappa(design)
+        noise = st.noise if st.noise is not None else design.options.noise
+        hardware = read_hardware(task_spec.blocks.get("hardware"), st.hardware, noise=noise)
+    except ValueError as exc:
+        # the messages name the study or hardware field; the file is the spec's
+        raise SpecError(str(exc), file=task_spec.file) from None
     table = expand(st, kappa, runs)
-    noise = float(st.noise if st.noise is not None else design.options.noise)
+    sample = float(design.options.step)
     if backend == "auto":
         from lie_reduce.codegen.loader import compiler
         try:
@@ -191,8 +201,8 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
         rows = np.flatnonzero(table.group == g)
         for a in range(0, len(rows), chunk):
             idx = rows[a:a + chunk]
-            x, f, xt, ut = run_rows(table.take(idx), seed, length, noise, threads,
-                                    out[2] is not None)
+            x, f, xt, ut = run_rows(table.take(idx), seed, length, hardware, threads,
+                                    out[2] is not None, sample)
             out[0][idx], out[1][idx] = x, f
             if out[2] is not None:
                 out[2][idx], out[3][idx] = xt, ut
@@ -205,7 +215,8 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
         threads = 1
     result = StudyResult(st, seed, backend, x_end, flags, table.group, table.groups,
                          table.start, table.plant_kappa, kappa, wall, setup_s, threads,
-                         xt, ut, group_controller_kappa=[_kappa(d) for d in designs])
+                         xt, ut, group_controller_kappa=[_kappa(d) for d in designs],
+                         hardware=hardware)
     if save is not None:
         np.savez_compressed(save, x=xt, u=ut, x_end=x_end, flags=flags, start=table.start,
                             plant_kappa=table.plant_kappa, group=table.group,
@@ -229,15 +240,16 @@ def _registered(spec, study: str):
 
 
 def _runner(backend, design):
-    """``run(rows, seed, length, noise, threads, trajectories) -> (x_end, flags, xt, ut)``."""
+    """``run(rows, seed, length, hardware, threads, trajectories, sample)
+    -> (x_end, flags, xt, ut)``."""
     if backend == "c":
         lib = _native(design)
         return lib.run
     from lie_reduce.design.reference import ReferenceController
     controller = ReferenceController(design)
 
-    def run(rows, seed, length, noise, threads, trajectories):
-        return reference.run(controller, rows, seed, length, noise)
+    def run(rows, seed, length, hardware, threads, trajectories, sample):
+        return reference.run(controller, rows, seed, length, hardware, sample=sample)
     return run
 
 

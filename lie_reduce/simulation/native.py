@@ -21,6 +21,7 @@ import casadi
 import numpy as np
 
 from lie_reduce.simulation import rng
+from lie_reduce.simulation.hardware import Hardware
 from lie_reduce.simulation.plant import casadi_step
 
 __all__ = ["build", "NativeCampaign", "cache_dir", "FLAGS", "NONFINITE", "CODE"]
@@ -40,12 +41,12 @@ DRIVER = Template(r"""/* Campaign driver (lie_reduce.simulation): generated, do 
 #define NS ${n_state}
 $rng
 
-static void plant_step(const double g[12], double u, double kappa, double out[12]) {
+static void plant_step(const double g[12], double u, double kappa, double h, double out[12]) {
   const double *arg[${plant_arg}];
   double *res[${plant_res}];
   int iw[${plant_iw} + 1];
   double w[${plant_w} + 1];
-  arg[0] = g; arg[1] = &u; arg[2] = &kappa; res[0] = out;
+  arg[0] = g; arg[1] = &u; arg[2] = &kappa; arg[3] = &h; res[0] = out;
   lr_sim_plant(arg, res, iw, w, 0);
 }
 
@@ -61,19 +62,50 @@ typedef struct {
   const int *open_loop;
   const uint64_t *run_index;
   uint64_t seed;
-  double noise;
+  double noise, sample, rate_limit, lag;
+  int gaussian, substeps;
   double *x_end, *x_traj, *u_traj;
   int *flags;
 } lr_job;
 
+static double meas_noise(const lr_job *job, uint64_t key, uint64_t k) {
+  return job->gaussian ? lr_gauss(key, k, job->noise) : lr_noise(key, k, job->noise);
+}
+
+/* hardware.RotaryStage.advance and the plant over one sample: the same operations in the
+   same order as the Python loop */
+static void advance(const lr_job *job, double g[12], double u, double kappa, double *base,
+                    double *tip) {
+  double gn[12], rate = isfinite(u) ? fmin(fmax(u, -job->rate_limit), job->rate_limit) : u;
+  int i;
+  if (job->lag <= 0) {
+    plant_step(g, rate, kappa, job->sample, gn);
+    memcpy(g, gn, sizeof gn);
+    *base += rate * job->sample;
+    *tip += rate * job->sample;
+    return;
+  }
+  {
+    double h = job->sample / job->substeps, decay = exp(-h / job->lag);
+    for (i = 0; i < job->substeps; ++i) {
+      double e0 = *base - *tip, e1 = rate * job->lag + (e0 - rate * job->lag) * decay;
+      double turned = rate * h - (e1 - e0);
+      *base += rate * h;
+      *tip += turned;
+      plant_step(g, turned / h, kappa, h, gn);
+      memcpy(g, gn, sizeof gn);
+    }
+  }
+}
+
 static void run_one(const lr_job *job, int r) {
-  double g[12], gn[12], state[NS], meas, u = 0.0, un;
+  double g[12], state[NS], meas, u = 0.0, un, base = 0.0, tip = 0.0;
   uint64_t key = lr_run_key(job->seed, job->run_index[r]);
   int k, flags = 0, length = job->length;
   double *xt = job->x_traj ? job->x_traj + (size_t)r * (length + 1) : 0;
   double *ut = job->u_traj ? job->u_traj + (size_t)r * length : 0;
   memcpy(g, job->g0 + 12 * (size_t)r, sizeof g);
-  meas = g[9] + lr_noise(key, 0, job->noise);
+  meas = g[9] + meas_noise(job, key, 0);
   if (xt) xt[0] = g[9];
   if (!job->open_loop[r]) ${name}_init(state, &meas);
   for (k = 0; k < length; ++k) {
@@ -84,10 +116,9 @@ static void run_one(const lr_job *job, int r) {
     }
     if (!isfinite(u) || !isfinite(meas)) flags |= ${nonfinite};
     if (ut) ut[k] = u;
-    plant_step(g, u, job->kappa[r], gn);
-    memcpy(g, gn, sizeof g);
+    advance(job, g, u, job->kappa[r], &base, &tip);
     if (!finite12(g)) { flags |= ${nonfinite}; }
-    meas = g[9] + lr_noise(key, (uint64_t)k + 1, job->noise);
+    meas = g[9] + meas_noise(job, key, (uint64_t)k + 1);
     if (xt) xt[k + 1] = g[9];
   }
   job->x_end[r] = g[9];
@@ -105,15 +136,19 @@ static void *run_range(void *arg) {
 double lr_sim_noise(uint64_t seed, uint64_t run, uint64_t k, double amplitude) {
   return lr_noise(lr_run_key(seed, run), k, amplitude);
 }
+double lr_sim_gauss(uint64_t seed, uint64_t run, uint64_t k, double std) {
+  return lr_gauss(lr_run_key(seed, run), k, std);
+}
 
-/* plant step, for checking */
-void lr_sim_plant_step(const double g[12], double u, double kappa, double out[12]) {
-  plant_step(g, u, kappa, out);
+/* plant step over length h, for checking */
+void lr_sim_plant_step(const double g[12], double u, double kappa, double h, double out[12]) {
+  plant_step(g, u, kappa, h, out);
 }
 
 int lr_sim_campaign(int n_runs, int length, const double *g0, const double *kappa,
                     const int *open_loop, const uint64_t *run_index, uint64_t seed,
-                    double noise, int threads, double *x_end, int *flags,
+                    double noise, int gaussian, double sample, double rate_limit,
+                    double lag, int substeps, int threads, double *x_end, int *flags,
                     double *x_traj, double *u_traj) {
   lr_job jobs[64];
   pthread_t tid[64];
@@ -126,7 +161,8 @@ int lr_sim_campaign(int n_runs, int length, const double *g0, const double *kapp
     j->begin = (int)((long long)n_runs * t / threads);
     j->end = (int)((long long)n_runs * (t + 1) / threads);
     j->length = length; j->g0 = g0; j->kappa = kappa; j->open_loop = open_loop;
-    j->run_index = run_index; j->seed = seed; j->noise = noise;
+    j->run_index = run_index; j->seed = seed; j->noise = noise; j->gaussian = gaussian;
+    j->sample = sample; j->rate_limit = rate_limit; j->lag = lag; j->substeps = substeps;
     j->x_end = x_end; j->x_traj = x_traj; j->u_traj = u_traj; j->flags = flags;
   }
   for (t = 1; t < threads; ++t)
@@ -206,26 +242,37 @@ class NativeCampaign:
         dbl, i32, u64 = (P(np.float64, flags="C"), P(np.int32, flags="C"),
                          P(np.uint64, flags="C"))
         opt_dbl = ctypes.c_void_p
-        lib.lr_sim_campaign.argtypes = [ctypes.c_int, ctypes.c_int, dbl, dbl, i32, u64,
-                                        ctypes.c_uint64, ctypes.c_double, ctypes.c_int, dbl,
+        c_dbl, c_int = ctypes.c_double, ctypes.c_int
+        lib.lr_sim_campaign.argtypes = [c_int, c_int, dbl, dbl, i32, u64, ctypes.c_uint64,
+                                        c_dbl, c_int, c_dbl, c_dbl, c_dbl, c_int, c_int, dbl,
                                         i32, opt_dbl, opt_dbl]
         lib.lr_sim_campaign.restype = ctypes.c_int
         lib.lr_sim_noise.argtypes = [ctypes.c_uint64] * 3 + [ctypes.c_double]
         lib.lr_sim_noise.restype = ctypes.c_double
-        lib.lr_sim_plant_step.argtypes = [dbl, ctypes.c_double, ctypes.c_double, dbl]
+        lib.lr_sim_gauss.argtypes = [ctypes.c_uint64] * 3 + [ctypes.c_double]
+        lib.lr_sim_gauss.restype = ctypes.c_double
+        lib.lr_sim_plant_step.argtypes = [dbl, c_dbl, c_dbl, c_dbl, dbl]
         lib.lr_sim_plant_step.restype = None
 
     def noise(self, seed: int, run: int, k: int, amplitude: float = 1.0) -> float:
         return self._lib.lr_sim_noise(seed & rng.MASK, run, k, amplitude)
 
-    def plant_step(self, g12, u: float, kappa: float) -> np.ndarray:
+    def gaussian(self, seed: int, run: int, k: int, std: float = 1.0) -> float:
+        return self._lib.lr_sim_gauss(seed & rng.MASK, run, k, std)
+
+    def plant_step(self, g12, u: float, kappa: float, h: float = 1.0) -> np.ndarray:
         out = np.zeros(12)
-        self._lib.lr_sim_plant_step(np.ascontiguousarray(g12, dtype=float), u, kappa, out)
+        self._lib.lr_sim_plant_step(np.ascontiguousarray(g12, dtype=float), u, kappa, h, out)
         return out
 
-    def run(self, table, seed: int, length: int, noise: float, threads: int = 2,
-            trajectories: bool = False):
-        """(x_end, flags, x_traj or None, u_traj or None) for the rows of ``table``."""
+    def run(self, table, seed: int, length: int, hardware=None, threads: int = 2,
+            trajectories: bool = False, sample: float = 1.0):
+        """(x_end, flags, x_traj or None, u_traj or None) for the rows of ``table``.
+
+        ``hardware``: a :class:`~lie_reduce.simulation.hardware.Hardware` (default: uniform
+        +-1 mm, no rate limit, no lag); ``sample``: mm of insertion per sample."""
+        hardware = hardware or Hardware()
+        tracker, stage = hardware.tracker, hardware.rotary_stage
         n = len(table)
         x_end, flags = np.zeros(n), np.zeros(n, dtype=np.int32)
         xt = np.zeros((n, length + 1)) if trajectories else None
@@ -235,6 +282,8 @@ class NativeCampaign:
             np.ascontiguousarray(table.plant_kappa, dtype=np.float64),
             np.ascontiguousarray(table.open_loop, dtype=np.int32),
             np.ascontiguousarray(table.run_index, dtype=np.uint64), seed & rng.MASK,
-            float(noise), int(threads), x_end, flags,
+            float(tracker.noise), int(tracker.distribution == "gaussian"), float(sample),
+            float(stage.rate_limit), float(stage.torsion_lag), int(stage.substeps),
+            int(threads), x_end, flags,
             None if xt is None else xt.ctypes.data, None if ut is None else ut.ctypes.data)
         return x_end, flags, xt, ut

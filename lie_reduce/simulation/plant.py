@@ -44,9 +44,11 @@ def pose_matrix(v) -> np.ndarray:
     return g
 
 
-def casadi_step(name: str = "lr_sim_plant", step_length: float = 1.0) -> casadi.Function:
-    """``name(g[12], u, kappa) -> g_next[12]``: :func:`step` from ``SE3.exp`` on SX."""
+def casadi_step(name: str = "lr_sim_plant") -> casadi.Function:
+    """``name(g[12], u, kappa, h) -> g_next[12]``: :func:`step` over length ``h``, from
+    ``SE3.exp`` on SX."""
     g, u, kappa = casadi.SX.sym("g", 12), casadi.SX.sym("u"), casadi.SX.sym("kappa")
+    step_length = casadi.SX.sym("h")
     G = casadi.SX.eye(4)
     for i in range(3):
         for j in range(3):
@@ -56,4 +58,5 @@ def casadi_step(name: str = "lr_sim_plant", step_length: float = 1.0) -> casadi.
     N = casadi.mtimes(G, E)
     out = casadi.vertcat(*[N[i, j] for i in range(3) for j in range(3)],
                          *[N[i, 3] for i in range(3)])
-    return casadi.Function(name, [g, u, kappa], [out], ["g", "u", "kappa"], ["g_next"])
+    return casadi.Function(name, [g, u, kappa, step_length], [out], ["g", "u", "kappa", "h"],
+                           ["g_next"])

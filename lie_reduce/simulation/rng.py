@@ -9,13 +9,19 @@ thread, chunk or backend computed it::
     unit = (z >> 11) * 2**-53                 in [0, 1)
     noise = amplitude * (2 * unit - 1)        in [-amplitude, amplitude)
 
+Gaussian noise (Box-Muller) uses draws ``2k`` and ``2k + 1`` for value ``k``::
+
+    gauss = std * sqrt(-2 log(1 - unit_2k)) * cos(2 pi unit_2k+1)
+
 All arithmetic is modulo 2**64. :data:`C_SOURCE` is the same in C (``static inline``).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["GOLDEN", "mix", "run_key", "unit", "uniform_noise", "C_SOURCE"]
+__all__ = ["GOLDEN", "mix", "run_key", "unit", "uniform_noise", "gaussian_noise", "C_SOURCE"]
 
 MASK = (1 << 64) - 1
 GOLDEN = 0x9E3779B97F4A7C15
@@ -49,6 +55,21 @@ def uniform_noise(seed: int, run: int, count: int, amplitude: float = 1.0) -> np
     return out
 
 
+def gaussian_noise(seed: int, run: int, count: int, std: float = 1.0) -> np.ndarray:
+    """The first ``count`` Gaussian noise values of a run, standard deviation ``std``.
+
+    ``math`` (the C library's log, sqrt, cos) rather than numpy's vectorised versions, so the
+    values are the C loop's to the last bit.
+    """
+    key = run_key(seed, run)
+    out = np.empty(count)
+    for k in range(count):
+        u1 = (mix(key + ((2 * k + 1) & MASK) * GOLDEN) >> 11) * 2.0 ** -53
+        u2 = (mix(key + ((2 * k + 2) & MASK) * GOLDEN) >> 11) * 2.0 ** -53
+        out[k] = std * (math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2))
+    return out
+
+
 C_SOURCE = r"""
 static inline uint64_t lr_mix(uint64_t z) {
   z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
@@ -61,5 +82,11 @@ static inline uint64_t lr_run_key(uint64_t seed, uint64_t run) {
 static inline double lr_noise(uint64_t key, uint64_t k, double amplitude) {
   uint64_t z = lr_mix(key + (k + 1) * UINT64_C(0x9E3779B97F4A7C15));
   return amplitude * (2.0 * ((double)(z >> 11) * 0x1.0p-53) - 1.0);
+}
+static inline double lr_gauss(uint64_t key, uint64_t k, double std) {
+  uint64_t z1 = lr_mix(key + (2 * k + 1) * UINT64_C(0x9E3779B97F4A7C15));
+  uint64_t z2 = lr_mix(key + (2 * k + 2) * UINT64_C(0x9E3779B97F4A7C15));
+  double u1 = (double)(z1 >> 11) * 0x1.0p-53, u2 = (double)(z2 >> 11) * 0x1.0p-53;
+  return std * (sqrt(-2.0 * log(1.0 - u1)) * cos(2.0 * 3.14159265358979323846 * u2));
 }
 """

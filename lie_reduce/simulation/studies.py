@@ -10,6 +10,10 @@ curvature, open or closed loop, the run index that seeds its noise, and a group 
       grid: {x0: [-3, 3], pitch_deg: [-10, 10], roll_deg: [-30, 30], levels: 10, repeats: 10}
       kappa: {controller_kappa_ratio: [1.2, 0.8]}
       figure3_4: {start: [-3, 2, 15]}
+      sluggish: {kind: grid, hardware: {rotary_stage: {torsion_lag: 3}}}
+
+``hardware`` overrides the spec's ``hardware:`` block for that study
+(:mod:`~lie_reduce.simulation.hardware`); ``noise`` overrides the tracker's noise.
 """
 from __future__ import annotations
 
@@ -43,6 +47,7 @@ class Study:
     #   kappa = kappa / ratio) or "controller" (redesigned with kappa * ratio, plant as spec)
     start: tuple = (-3.0, 2.0, 15.0)      # single: (x0 mm, pitch deg, roll deg)
     loops: tuple = ("open", "closed")     # single
+    hardware: dict | None = None          # overrides of the spec's hardware: block
 
     def to_json(self) -> dict:
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
@@ -73,6 +78,11 @@ def get_study(name: str, block=None) -> Study:
                          f"(known: {', '.join(sorted(known))})")
     values = {k: (tuple(float(x) if not isinstance(x, str) else x for x in v)
                   if isinstance(v, (list, tuple)) else v) for k, v in entry.items()}
+    if "hardware" in values:
+        values["hardware"] = _thaw(values["hardware"])
+        if not isinstance(values["hardware"], dict):
+            raise ValueError(f"study {name!r}: hardware: expected a mapping of components "
+                             f"(tracker, rotary_stage)")
     for k in ("levels", "repeats", "length"):
         if k in values:
             values[k] = int(values[k])
@@ -82,6 +92,15 @@ def get_study(name: str, block=None) -> Study:
     if study.kind not in ("grid", "kappa", "single"):
         raise ValueError(f"study {name!r}: unknown kind {study.kind!r} (grid, kappa, single)")
     return study
+
+
+def _thaw(value):
+    """Plain dicts and lists from the spec's read-only YAML data."""
+    if hasattr(value, "items"):
+        return {k: _thaw(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_thaw(v) for v in value]
+    return value
 
 
 @dataclass

@@ -3,10 +3,10 @@
  *
  * Needle tip stabilised to the y-z plane from tip-position measurements (thesis Ch. 3).
  *
- * Observer: extended Kalman filter on q = (x, beta, gamma): RK4 model (1 substeps per sample)
- *   driven by the held input, Joseph-form update with the measurement; then s = s(q_hat)
- *   clipped into the invertible range (estimator saturation, 3.4.1), nu = -Kd s, u = (nu -
- *   a(q_hat)) / b(q_hat), clipped.
+ * Observer: extended Kalman filter on q = (x, beta, gamma): midpoint (RK2) model (1 substeps
+ *   per sample) driven by the held input, Joseph-form update with the measurement; then s =
+ *   s(q_hat) clipped into the invertible range (estimator saturation, 3.4.1), nu = -Kd s, u =
+ *   (nu - a(q_hat)) / b(q_hat), clipped.
  *
  * Units
  *   measurement  meas[0] = p[0] (the spec's output), in mm
