@@ -85,7 +85,11 @@ def test_gains_place_the_requested_poles():
     d = planar()
     A, B = np.array(d.linearization.A, dtype=float), np.array(d.linearization.B, dtype=float)
     poles = np.sort(np.linalg.eigvals(A - B @ d.K).real)
-    assert np.allclose(poles, np.sort([-16 * KAPPA, -17 * KAPPA, -18 * KAPPA]), rtol=1e-6)
+    # the spec's poles, read independently of the design's options
+    import yaml
+    text = yaml.safe_load(open("derivations/needle_planar.yaml").read())["design"]["poles"]
+    wanted = [float(sp.sympify(p).subs(sp.Symbol("kappa"), KAPPA)) for p in text]
+    assert np.allclose(poles, np.sort(wanted), rtol=1e-6)
     Ad = np.array(d.discrete["Ad"])
     Bd = np.array(d.discrete["Bd"])
     assert np.all(np.abs(np.linalg.eigvals(Ad - Bd @ np.array(d.discrete["K"]))) < 1)

@@ -66,42 +66,54 @@ def controller_functions(design, observer: str | None = None, name: str | None =
     ref = ReferenceController(design, observer)
     observer = ref.observer
     name = name or design.reduction.spec.name
-    fl, values, opt = design.linearization, design.values, design.options
-    n, k = len(fl.state), fl.relative_degree
-    s_of_q = casadi_function("s_of_q", list(fl.coordinates), fl.state, values)
-    q_of_s = casadi_function("q_of_s", list(fl.inverse), fl.s_symbols, values)
-    ab = casadi_function("ab", list(fl.nu_terms), fl.state, values)
-    bounds = [None if b is None else casadi_function(f"bound_{j}", list(b), fl.s_symbols[:j],
-                                                     values)
-              for j, b in enumerate(bound_expressions(fl, opt.s_limit))]
+    fl, opt = design.linearization, design.options
+    theta = list(ref.estimated)        # estimated parameters: arguments after the state
+    values = {key: v for key, v in design.values.items() if key not in ref.estimated}
+    n, k = len(fl.state) + len(theta), fl.relative_degree
+    s_of_q = casadi_function("s_of_q", list(fl.coordinates), list(fl.state) + theta, values)
+    q_of_s = casadi_function("q_of_s", list(fl.inverse), list(fl.s_symbols) + theta, values)
+    ab = casadi_function("ab", list(fl.nu_terms), list(fl.state) + theta, values)
+    bounds = [None if b is None else casadi_function(
+        f"bound_{j}", list(b), list(fl.s_symbols[:j]) + theta, values)
+        for j, b in enumerate(bound_expressions(fl, opt.s_limit))]
     Kd = casadi.DM(ref.Kd.reshape(1, -1))
     limit = float(ref.input_limit)
 
-    def saturate(s):
+    def saturate(s, th):
         out = []
         for j in range(k):
             sj = s[j]
             if bounds[j] is not None:
-                lohi = bounds[j](casadi.vertcat(*out)) if j else bounds[j](casadi.SX(0, 1))
+                args = casadi.vertcat(*out, th) if (j or th.numel()) else casadi.SX(0, 1)
+                lohi = bounds[j](args)
                 lo, hi = lohi[0], lohi[1]
                 sj = casadi.fmin(casadi.fmax(sj, casadi.fmin(lo, hi)), casadi.fmax(lo, hi))
             out.append(sj)
         return casadi.vertcat(*out)
 
-    def nu(s):
-        # the reference's nested saturation: the demanded last state is limited
-        kn, bound = float(ref.Kd[-1]), bounds[k - 1]
-        if bound is None or kn == 0:
+    def nu(s, th):
+        # the reference's cascade of saturated demands (ReferenceController.nu)
+        K = [float(v) for v in ref.Kd]
+        if any(v == 0 for v in K[1:]):
             return casadi.mtimes(-Kd, s)
-        demand = -casadi.mtimes(Kd[:, :k - 1], s[:k - 1]) / kn
-        lohi = bound(s[:k - 1])
-        demand = casadi.fmin(casadi.fmax(demand, casadi.fmin(lohi[0], lohi[1])),
-                             casadi.fmax(lohi[0], lohi[1]))
-        return -kn * (s[k - 1] - demand)
+        demand = 0.0
+        for j in range(1, k):
+            demand = -K[j - 1] * (s[j - 1] - demand) / K[j]
+            lo = hi = None
+            if bounds[j] is not None:
+                lohi = bounds[j](casadi.vertcat(s[:j], th))
+                lo, hi = casadi.fmin(lohi[0], lohi[1]), casadi.fmax(lohi[0], lohi[1])
+            limit_j = None if ref.demand_limits is None else ref.demand_limits[j]
+            if limit_j is not None:   # the reference's max(lo, -L), min(hi, L), one clip
+                lo = -limit_j if lo is None else casadi.fmax(lo, -limit_j)
+                hi = limit_j if hi is None else casadi.fmin(hi, limit_j)
+            if lo is not None:
+                demand = casadi.fmin(casadi.fmax(demand, lo), hi)
+        return -K[-1] * (s[k - 1] - demand)
 
-    def control(s, q):
-        a_b = ab(q)
-        u = (nu(s) - a_b[0]) / a_b[1]
+    def control(s, q, th):
+        a_b = ab(q)                   # q carries the estimated parameters after the state
+        u = (nu(s, th) - a_b[0]) / a_b[1]
         if np.isfinite(limit):
             u = casadi.fmin(casadi.fmax(u, -limit), limit)
         return u
@@ -127,22 +139,25 @@ def controller_functions(design, observer: str | None = None, name: str | None =
 
         qn, Pn = _joseph(qp, Pp, y - yp, H, casadi.DM(ekf.R), solve, casadi.DM.eye(n))
         Pn = (Pn + Pn.T) / 2
-        s = saturate(s_of_q(qn))
-        u = control(s, qn)
+        th = qn[len(fl.state):]
+        s = saturate(s_of_q(qn), th)
+        u = control(s, qn, th)
         state_next = casadi.vertcat(qn, *[Pn[i, j] for i, j in tri], u)
         P0 = ekf.initial_covariance
-        init_state = casadi.vertcat(y0, casadi.DM.zeros(n - 1, 1),
+        init_state = casadi.vertcat(y0, casadi.DM.zeros(len(fl.state) - 1, 1),
+                                    casadi.DM(ref.theta0.reshape(-1, 1)),
                                     casadi.DM([P0[i, j] for i, j in tri]), 0.0)
-        layout = tuple([f"q_hat[{sym}]" for sym in fl.state]
+        layout = tuple([f"q_hat[{sym}]" for sym in list(fl.state) + theta]
                        + [f"P[{i}][{j}]" for i, j in tri] + ["u_held"])
     else:
         Ad, Bd = casadi.DM(ref.Ad), casadi.DM(ref.Bd.reshape(-1, 1))
         Cd, Ld = casadi.DM(ref.Cd.reshape(1, -1)), casadi.DM(ref.Ld.reshape(-1, 1))
         n_state = k + 1
         state = casadi.SX.sym("state", n_state)
-        s = saturate(state[:k])
+        none = casadi.SX(0, 1)
+        s = saturate(state[:k], none)
         q_hat = q_of_s(s)
-        u = control(s, q_hat)
+        u = control(s, q_hat, none)
         a_b = ab(q_hat)
         nu_applied = a_b[0] + a_b[1] * u      # the nu of the input actually applied
         s_next = casadi.mtimes(Ad, s) + Bd * nu_applied + Ld * (y - casadi.mtimes(Cd, s))

@@ -64,12 +64,16 @@ def _docs(design, functions: ControllerFunctions, config: CodegenConfig) -> dict
     if functions.observer == "ekf":
         P0 = ref.ekf.initial_covariance
         method = _INTEGRATOR_NAMES[ref.ekf.integrator]
-        observer_doc = (f"extended Kalman filter on q = ({state}): {method} model ("
+        theta = ", ".join(map(str, ref.estimated))
+        adapt = (f" and the parameter(s) {theta} as constant states (estimated; s, a and b "
+                 f"are evaluated at the estimate)" if ref.estimated else "")
+        observer_doc = (f"extended Kalman filter on q = ({state}){adapt}: {method} model ("
                         f"{ref.ekf.substeps} substeps per sample) driven by the held input, "
                         f"Joseph-form update with the measurement; then s = s(q_hat) clipped "
                         f"into the invertible range (estimator saturation, 3.4.1), "
                         f"nu = -Kd s, u = (nu - a(q_hat)) / b(q_hat), clipped.")
-        init_doc = (f"q_hat = (y0, 0, ..., 0), P = diag({_floats(P0.diagonal())}), "
+        nominal = "".join(f", {t} = {v!r}" for t, v in zip(ref.estimated, ref.theta0))
+        init_doc = (f"q_hat = (y0, 0, ..., 0{nominal}), P = diag({_floats(P0.diagonal())}), "
                     f"held u = 0.")
     else:
         s = ", ".join(map(str, fl.coordinates))

@@ -88,6 +88,21 @@ class Design:
         return out
 
 
+def _check_ekf_lengths(options, n: int, spec) -> None:
+    """The EKF's standard deviations: one per reduced coordinate, then one per estimated
+    parameter (those may be left out: defaults)."""
+    if options.observer != "ekf":
+        return
+    p = len(options.ekf_estimate)
+    for key in ("ekf_initial_std", "ekf_process_std"):
+        value = getattr(options, key)
+        if value is not None and len(value) not in (n, n + p):
+            want = f"{n}" if not p else f"{n} (or {n + p} with the estimated parameters)"
+            raise DesignError(f"has {len(value)} entries; the reduced state has {n} "
+                              f"coordinates: give {want}", file=spec.file,
+                              field=f"design.{key}")
+
+
 def _system(red: Reduction):
     """The single-input system and output to design for: the chart's if any, else B's."""
     spec = red.spec
@@ -146,6 +161,11 @@ def design(spec, regions: bool = True) -> Design:
     except NotLinearizable as exc:
         raise DesignError(str(exc), file=spec.file, field="output") from None
     values = spec.parameter_values()
+    _check_ekf_lengths(options, len(state), spec)
+    if options.demand_limits is not None and len(options.demand_limits) != len(state):
+        raise DesignError(f"has {len(options.demand_limits)} entries; give one per linearised "
+                          f"state ({len(state)}), null where there is no bound", file=spec.file,
+                          field="design.demand_limits")
     A = np.array(fl.A, dtype=float)
     B = np.array(fl.B, dtype=float)
     C = np.array(fl.C, dtype=float)

@@ -12,7 +12,7 @@ from lie_reduce.expressions import parse_expression
 
 DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
                  "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std",
-                 "ekf_substeps", "ekf_integrator")
+                 "ekf_substeps", "ekf_integrator", "ekf_estimate", "demand_limits")
 OBSERVERS = ("ekf", "luenberger")
 #: one-step integrators of the EKF's model; fewer stages cost fewer trigonometric calls
 EKF_INTEGRATORS = ("rk4", "midpoint", "euler")
@@ -34,6 +34,8 @@ class DesignOptions:
     ekf_process_std: tuple | None = None   # per reduced coordinate and sample
     ekf_substeps: int = 4               # integrator steps per sample in the EKF's model
     ekf_integrator: str = "rk4"         # rk4, midpoint or euler
+    ekf_estimate: tuple = ()            # parameter names the EKF estimates (random walks)
+    demand_limits: tuple | None = None  # per s_j, |demanded s_j| bound or None (nested sat.)
     uncertain: tuple | None = None      # (parameter name, low, high)
 
 
@@ -90,6 +92,28 @@ def read_options(spec) -> DesignOptions:
             raise fail(f"unknown integrator {block['ekf_integrator']!r} (known: "
                        f"{', '.join(EKF_INTEGRATORS)})", "design", "ekf_integrator")
         out["ekf_integrator"] = block["ekf_integrator"]
+    if "ekf_estimate" in block:
+        names = block["ekf_estimate"]
+        if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
+            raise fail("expected a list of parameter names, e.g. [kappa]", "design",
+                       "ekf_estimate")
+        for name in names:
+            if name not in spec.parameters:
+                raise fail(f"'{name}' is not a parameter (parameters: "
+                           f"{', '.join(spec.parameters)})", "design", "ekf_estimate")
+        if len(set(names)) != len(names):
+            raise fail("a parameter is named twice", "design", "ekf_estimate")
+        out["ekf_estimate"] = tuple(names)
+    if block.get("demand_limits") is not None:      # null: no bounds (a variant may say so)
+        value = block["demand_limits"]
+        if not isinstance(value, (list, tuple)) or not value:
+            raise fail("expected a list with one entry per linearised state: a positive "
+                       "bound on the demanded s_j, or null for none", "design", "demand_limits")
+        limits = tuple(None if v is None else number(v, "design", "demand_limits", i)
+                       for i, v in enumerate(value))
+        if any(v is not None and v <= 0 for v in limits):
+            raise fail("bounds must be positive (or null)", "design", "demand_limits")
+        out["demand_limits"] = limits
     if "lqr" in block:
         lqr = block["lqr"]
         if not isinstance(lqr, dict) or set(lqr) != {"Q", "R"}:

@@ -55,11 +55,39 @@ def bound_expressions(fl, limit: float) -> list:
     return out
 
 
-def _bounds(fl, limit: float, values: dict) -> list:
-    """:func:`bound_expressions` as numpy callables of s_1..s_{j-1}."""
+def _bounds(fl, limit: float, values: dict, theta=()) -> list:
+    """:func:`bound_expressions` as numpy callables of s_1..s_{j-1} (then ``theta``, the
+    parameters the observer estimates)."""
     S = fl.s_symbols
-    return [None if b is None else numeric_function(list(b), S[:j], values)
+    return [None if b is None else numeric_function(list(b), list(S[:j]) + list(theta), values)
             for j, b in enumerate(bound_expressions(fl, limit))]
+
+
+def estimated_parameters(design, observer: str) -> tuple:
+    """The parameter symbols the EKF estimates (``design.ekf_estimate``), in spec order."""
+    names = design.options.ekf_estimate if observer == "ekf" else ()
+    return tuple(sym for sym in design.values if str(sym) in names)
+
+
+def ekf_noise(design, theta) -> tuple[np.ndarray, np.ndarray]:
+    """The EKF's initial and per-sample process standard deviations, estimated parameters last.
+
+    Defaults: the output known to the measurement noise, the other coordinates to about 30
+    degrees, process 1e-4; an estimated parameter starts at its nominal value with the spread
+    of its ``uncertain:`` interval (uniform: width / sqrt(12)), else 10 % of it, and no process
+    noise (a constant).
+    """
+    opt, n = design.options, len(design.linearization.state)
+    p0 = list(opt.ekf_initial_std or [opt.noise] + [0.5] * (n - 1))
+    qn = list(opt.ekf_process_std or [1e-4] * n)
+    for sym in theta[len(p0) - n:] if len(p0) > n else theta:
+        unc = opt.uncertain
+        if unc is not None and unc[0] == str(sym):
+            p0.append((unc[2] - unc[1]) / np.sqrt(12.0))
+        else:
+            p0.append(0.1 * abs(design.values[sym]))
+    qn += [0.0] * (n + len(theta) - len(qn))
+    return np.asarray(p0, dtype=float), np.asarray(qn, dtype=float)
 
 
 class ReferenceController:
@@ -77,22 +105,26 @@ class ReferenceController:
         self.Kd = np.array(design.discrete["K"], dtype=float).ravel()
         self.Ld = np.array(design.discrete["L"], dtype=float).ravel()
         self.input_limit = opt.input_limit or np.inf
-        self.s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
-        self.q_of_s = numeric_function(list(fl.inverse), fl.s_symbols, values)
-        self.ab = numeric_function(list(fl.nu_terms), fl.state, values)
-        self.bounds = _bounds(fl, opt.s_limit, values)
-        n = len(fl.state)
+        self.demand_limits = opt.demand_limits
+        # parameters the EKF estimates are arguments of every map below, after the state
+        self.estimated = theta = estimated_parameters(design, self.observer)
+        self.theta0 = np.array([values[t] for t in theta], dtype=float)
+        fixed = {k: v for k, v in values.items() if k not in theta}
+        self.s_of_q = numeric_function(list(fl.coordinates), list(fl.state) + list(theta), fixed)
+        self.q_of_s = numeric_function(list(fl.inverse), list(fl.s_symbols) + list(theta), fixed)
+        self.ab = numeric_function(list(fl.nu_terms), list(fl.state) + list(theta), fixed)
+        self.bounds = _bounds(fl, opt.s_limit, fixed, theta)
         if self.observer == "ekf":
             sys = design.system
             noise_var = opt.noise ** 2 / 3             # uniform +-noise
-            # defaults: the output known to the noise, the rest to about 30 degrees
-            p0 = np.asarray(opt.ekf_initial_std or [opt.noise] + [0.5] * (n - 1),
-                            dtype=float) ** 2
-            qn = np.asarray(opt.ekf_process_std or [1e-4] * n, dtype=float) ** 2
-            self.ekf = ExtendedKalmanFilter(fl.state, sys[0], sys[1], fl.output, values,
-                                            opt.step, measurement_variance=noise_var,
-                                            process_covariance=np.diag(qn),
-                                            initial_covariance=np.diag(p0),
+            p0, qn = ekf_noise(design, theta)
+            zeros = [0] * len(theta)                   # constant parameters: random walks
+            self.ekf = ExtendedKalmanFilter(list(fl.state) + list(theta),
+                                            list(sys[0]) + zeros, list(sys[1]) + zeros,
+                                            fl.output, fixed, opt.step,
+                                            measurement_variance=noise_var,
+                                            process_covariance=np.diag(qn ** 2),
+                                            initial_covariance=np.diag(p0 ** 2),
                                             substeps=opt.ekf_substeps,
                                             integrator=opt.ekf_integrator)
 
@@ -101,7 +133,7 @@ class ReferenceController:
         """Memory seeded from the first measurement, the other states zero (3.4.1)."""
         n = len(self.fl.state)
         if self.observer == "ekf":
-            q = np.zeros(n)
+            q = np.concatenate([np.zeros(n), self.theta0])   # parameters at their nominal
             q[0] = y0 if np.isfinite(y0) else 0.0
             return Memory(q, self.ekf.initial_covariance.copy(), 0.0)
         s = np.zeros(self.fl.relative_degree)
@@ -116,8 +148,9 @@ class ReferenceController:
             q, P, ok = self.ekf.step_checked(memory.estimate, memory.covariance, memory.u, y)
             if not ok:
                 return memory, memory.u, 1
-            s = self.saturate(self.s_of_q(*q))
-            u = self.input(s, q)
+            theta = q[len(self.fl.state):]
+            s = self.saturate(self.s_of_q(*q), theta)
+            u = self.input(s, q, theta)
             return Memory(q, P, u), u, 0
         # predictor form (the gains of control.dlqe): s_hat is the prediction for this sample
         s = self.saturate(memory.estimate)
@@ -129,39 +162,58 @@ class ReferenceController:
         return Memory(s_next, None, u), u, 0
 
     # -- pieces ----------------------------------------------------------------------------
-    def saturate(self, s) -> np.ndarray:
-        """Clip each s_j into the range where the inverse map stays defined (3.4.1)."""
+    def saturate(self, s, theta=()) -> np.ndarray:
+        """Clip each s_j into the range where the inverse map stays defined (3.4.1).
+
+        ``theta``: the estimated parameters' current values (the EKF's), if any."""
         s = np.array(s, dtype=float)
         for j, f in enumerate(self.bounds):
             if f is not None:
-                lo, hi = f(*s[:j])
+                lo, hi = f(*s[:j], *theta)
                 s[j] = np.clip(s[j], min(lo, hi), max(lo, hi))
         return s
 
-    def input(self, s, q=None) -> float:
+    def input(self, s, q=None, theta=()) -> float:
         """u = (nu - a(q)) / b(q) with nu = -K_d s, clipped to the input limit.
 
         ``q`` is the state estimate (the EKF's): the input transform at the estimate keeps
         the right sign beyond 90 degrees of roll, where the inverse map's principal branch
         would flip it. Without it (the s-observer) q = q(s) on the principal branch, as 3.3.
         """
-        q = self.q_of_s(*s) if q is None else q
-        a, b = self.ab(*q)
-        u = (self.nu(s) - a) / b
+        q = self.q_of_s(*s, *theta) if q is None else q
+        a, b = self.ab(*q)            # q carries the estimated parameters after the state
+        u = (self.nu(s, theta) - a) / b
         return float(np.clip(u, -self.input_limit, self.input_limit))
 
-    def nu(self, s) -> float:
-        """nu = -K_d s with the demanded last state saturated (a nested saturation).
+    def nu(self, s, theta=()) -> float:
+        """nu = -K_d s written as a cascade of demands, each saturated (nested saturation).
 
-        -K s = -k_n (s_n - d) with the demand d = -(k_1 s_1 + ... ) / k_n; d is limited to
-        the range where the inverse map stays defined (s_limit of it), so the loop never asks
-        for a roll the chart cannot represent (the needle notes' 0.95 kappa cos(beta)).
+        With D_j = k_1 s_1 + ... + k_j s_j, the demand on s_{j+1} is d_{j+1} = -D_j / k_{j+1}
+        = -k_j (s_j - d_j) / k_{j+1} (d_1 = 0), and -K s = -k_n (s_n - d_n). Each demand is
+        limited to the range where the inverse map stays defined (``s_limit`` of it) and to the
+        spec's ``demand_limits``; inside all limits this is exactly -K_d s, so the linear
+        analysis (poles, region of attraction) holds there. The last limit keeps the loop from
+        asking for a roll the chart cannot represent (the needle notes' 0.95 kappa
+        cos(beta)); a bound on an intermediate demand (the needle's pitch) keeps the
+        approach slow enough to brake with the curvature actually available.
         """
         s = np.asarray(s, dtype=float)
-        kn, bound = self.Kd[-1], self.bounds[-1]
-        if bound is None or kn == 0:
-            return float(-self.Kd @ s)
-        demand = -(self.Kd[:-1] @ s[:-1]) / kn
-        lo, hi = bound(*s[:-1])
-        demand = min(max(demand, min(lo, hi)), max(lo, hi))
-        return float(-kn * (s[-1] - demand))
+        K, n = self.Kd, len(self.Kd)
+        if np.any(K[1:] == 0):
+            return float(-K @ s)
+        demand = 0.0
+        for j in range(1, n):
+            demand = -K[j - 1] * (s[j - 1] - demand) / K[j]
+            lo, hi = self.demand_range(j, s, theta)
+            demand = min(max(demand, lo), hi)
+        return float(-K[-1] * (s[-1] - demand))
+
+    def demand_range(self, j: int, s, theta=()) -> tuple[float, float]:
+        """(lo, hi) for the demanded s_{j+1} (0-based ``j``) at the current s_1..s_j."""
+        lo, hi = -np.inf, np.inf
+        if self.bounds[j] is not None:
+            a, b = self.bounds[j](*s[:j], *theta)
+            lo, hi = min(a, b), max(a, b)
+        if self.demand_limits is not None and self.demand_limits[j] is not None:
+            lo, hi = max(lo, -self.demand_limits[j]), min(hi, self.demand_limits[j])
+        return lo, hi

@@ -18,6 +18,7 @@ __all__ = ["simulate", "StudyResult", "load_design"]
 
 _DESIGNS: dict = {}
 _NATIVE: dict = {}
+_DOCUMENTS: dict = {}     # id(variant design) -> (design, YAML document it was made from)
 
 
 @dataclass
@@ -43,6 +44,7 @@ class StudyResult:
     group_controller_kappa: list = field(default_factory=list)
     extra: dict = field(default_factory=dict)
     hardware: Hardware = field(default_factory=Hardware)
+    observer: str = ""
 
     @property
     def runs(self) -> int:
@@ -85,7 +87,7 @@ class StudyResult:
                "wall_s": self.wall_s, "setup_s": self.setup_s, "seed": self.seed,
                "backend": self.backend, "threads": self.threads,
                "controller_kappa": self.controller_kappa,
-               "hardware": self.hardware.to_json()}
+               "observer": self.observer, "hardware": self.hardware.to_json()}
         if len(self.groups) > 1:
             out["groups"] = {}
             for i, name in enumerate(self.groups):
@@ -128,10 +130,10 @@ def _kappa(design) -> float:
                      "simulator's plant is the needle of (2.2)")
 
 
-def _native(design):
-    key = id(design)
+def _native(design, observer=None):
+    key = (id(design), observer)
     if key not in _NATIVE:
-        _NATIVE[key] = (design, native.build(design))
+        _NATIVE[key] = (design, native.build(design, observer=observer))
     return _NATIVE[key][1]
 
 
@@ -182,6 +184,8 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     if backend not in ("c", "python"):
         raise ValueError(f"unknown backend {backend!r} (auto, c, python)")
     # one controller per group: the designed one, or (kappa, vary: controller) a redesign
+    if st.design:
+        design = variant_design(design, st.design)
     if st.kind == "kappa" and st.vary == "controller":
         designs = [scaled_design(design, r) for r in st.controller_kappa_ratio]
     else:
@@ -216,7 +220,7 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     result = StudyResult(st, seed, backend, x_end, flags, table.group, table.groups,
                          table.start, table.plant_kappa, kappa, wall, setup_s, threads,
                          xt, ut, group_controller_kappa=[_kappa(d) for d in designs],
-                         hardware=hardware)
+                         hardware=hardware, observer=design.options.observer)
     if save is not None:
         np.savez_compressed(save, x=xt, u=ut, x_end=x_end, flags=flags, start=table.start,
                             plant_kappa=table.plant_kappa, group=table.group,
@@ -239,18 +243,49 @@ def _registered(spec, study: str):
     return None if run is None else (run, task_spec, entry)
 
 
-def _runner(backend, design):
+def _runner(backend, design, observer=None):
     """``run(rows, seed, length, hardware, threads, trajectories, sample)
-    -> (x_end, flags, xt, ut)``."""
+    -> (x_end, flags, xt, ut)``; ``observer`` None: the design's."""
     if backend == "c":
-        lib = _native(design)
+        lib = _native(design, observer)
         return lib.run
     from lie_reduce.design.reference import ReferenceController
-    controller = ReferenceController(design)
+    controller = ReferenceController(design, observer)
 
     def run(rows, seed, length, hardware, threads, trajectories, sample):
         return reference.run(controller, rows, seed, length, hardware, sample=sample)
     return run
+
+
+def variant_design(design, overrides: dict):
+    """The design of the same spec with the ``design:`` fields in ``overrides`` replaced (a
+    study's second design, e.g. the thesis's observer with its own poles); memoised."""
+    import yaml
+
+    import lie_reduce
+    spec = design.reduction.spec
+    key = ("variant", id(design), repr(sorted(overrides.items())))
+    if key in _DESIGNS:
+        return _DESIGNS[key][1]
+    doc = _spec_document(design)
+    doc["design"] = {**dict(doc.get("design") or {}), **overrides}
+    try:
+        variant = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False), regions=False)
+    except SpecError as exc:
+        # the error is in the study's override, not in the spec's own design block
+        raise SpecError(f"{exc.message} (in the study's design override)", file=spec.file,
+                        field=exc.field) from None
+    _DESIGNS[key] = (design, variant)
+    _DOCUMENTS[id(variant)] = (variant, doc)
+    return variant
+
+
+def _spec_document(design) -> dict:
+    """The YAML document a design was made from (a variant's, or its spec file's)."""
+    import yaml
+    if id(design) in _DOCUMENTS:
+        return dict(_DOCUMENTS[id(design)][1])
+    return yaml.safe_load(Path(design.reduction.spec.file).read_text(encoding="utf-8"))
 
 
 def scaled_design(design, ratio: float):
@@ -259,12 +294,10 @@ def scaled_design(design, ratio: float):
     import yaml
 
     import lie_reduce
-    spec = design.reduction.spec
     key = ("scaled", id(design), float(ratio))
     if key in _DESIGNS:
         return _DESIGNS[key][1]
-    text = Path(spec.file).read_text(encoding="utf-8")
-    doc = yaml.safe_load(text)
+    doc = _spec_document(design)
     params = dict(doc["parameters"])
     value = params["kappa"]
     if isinstance(value, dict):

@@ -48,6 +48,7 @@ class Study:
     start: tuple = (-3.0, 2.0, 15.0)      # single: (x0 mm, pitch deg, roll deg)
     loops: tuple = ("open", "closed")     # single
     hardware: dict | None = None          # overrides of the spec's hardware: block
+    design: dict | None = None            # overrides of the spec's design: block (a variant)
 
     def to_json(self) -> dict:
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
@@ -78,11 +79,12 @@ def get_study(name: str, block=None) -> Study:
                          f"(known: {', '.join(sorted(known))})")
     values = {k: (tuple(float(x) if not isinstance(x, str) else x for x in v)
                   if isinstance(v, (list, tuple)) else v) for k, v in entry.items()}
-    if "hardware" in values:
-        values["hardware"] = _thaw(values["hardware"])
-        if not isinstance(values["hardware"], dict):
-            raise ValueError(f"study {name!r}: hardware: expected a mapping of components "
-                             f"(tracker, rotary_stage)")
+    for key in ("hardware", "design"):
+        if key in values:
+            values[key] = _thaw(values[key])
+            if not isinstance(values[key], dict):
+                raise ValueError(f"study {name!r}: {key}: expected a mapping of "
+                                 f"{'components (tracker, rotary_stage)' if key == 'hardware' else 'design fields'}")
     for k in ("levels", "repeats", "length"):
         if k in values:
             values[k] = int(values[k])
