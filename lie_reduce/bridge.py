@@ -43,7 +43,13 @@ def numeric_function(exprs: Sequence, args: Sequence, values: Mapping | None = N
 
     def evaluate(*arg_values):
         out = f(*arg_values)
-        return np.array(np.broadcast_arrays(*out) if out else [], dtype=float)
+        if not out:
+            return np.array([], dtype=float)
+        # filling a preallocated array broadcasts constants far faster than broadcast_arrays
+        result = np.empty((len(out),) + np.broadcast_shapes(*map(np.shape, out)), dtype=float)
+        for i, value in enumerate(out):
+            result[i] = value
+        return result
 
     return evaluate
 

@@ -40,7 +40,8 @@ from lie_reduce.groups import MatrixLieGroup, get_group
 #: Top-level fields. Blocks that later stages read are accepted and kept as plain data.
 CORE_FIELDS = ("name", "description", "group", "parameters", "system", "task", "chart",
                "output", "time", "projection")
-STAGE_BLOCKS = ("design", "uncertain", "study", "hardware", "observer", "codegen", "report")
+STAGE_BLOCKS = ("design", "uncertain", "study", "hardware", "observer", "codegen", "report",
+                "mechanics")
 KNOWN_FIELDS = CORE_FIELDS + STAGE_BLOCKS
 
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -194,14 +195,16 @@ class _Reader:
             if key not in KNOWN_FIELDS:
                 raise self.error(f"unknown field '{key}' (known: {', '.join(KNOWN_FIELDS)})",
                                  key)
-        for key in ("name", "group", "system", "task"):
+        # a mechanical system's kinematics are derived from its 'mechanics:' block
+        derived = data.get("mechanics") is not None and data.get("system") is None
+        for key in ("name", "group", "task") + (() if derived else ("system",)):
             if key not in data or data[key] is None:
                 raise self.error(f"missing field '{key}'; see derivations/README.md")
         name = self.read_name(data["name"])
         group = self.read_group(data["group"])
         chart = self.read_chart(data.get("chart"), group)
         parameters = self.read_parameters(data.get("parameters"), chart)
-        system = data["system"]
+        system = {"inputs": None} if derived else data["system"]
         if not isinstance(system, dict):
             raise self.error("expected a mapping with 'inputs' (and optional 'drift')", "system")
         for key in system:
@@ -210,7 +213,8 @@ class _Reader:
         drift = None
         if system.get("drift") is not None:
             drift = self.read_twist(system["drift"], group, parameters, "system", "drift")
-        inputs = self.read_inputs(system.get("inputs"), group, parameters, chart)
+        inputs = ({} if derived else
+                  self.read_inputs(system.get("inputs"), group, parameters, chart))
         _values, group_shapes = _group_environment(group)
         shapes = {**group_shapes, **{p: () for p in parameters}}
         task = self.read_expression(data["task"], shapes, "task")

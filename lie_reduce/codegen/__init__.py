@@ -79,6 +79,11 @@ def _codegen_reduce(reduction, out_dir, config: CodegenConfig) -> CodegenResult:
                            f"has no 'output:' with 'design:', its controller is reduce's static "
                            f"feedback of the full pose; drop the observer option",
                            file=reduction.spec.file, field="design")
+    if reduction.shape is not None:       # a mechanical system: the backstepping torques
+        from lie_reduce.mechanics.codegen import TEMPLATES, torque_docs, torque_functions
+        functions = torque_functions(reduction, config.name)
+        return write(None, functions, out_dir, config, docs=torque_docs(functions, config),
+                     templates=TEMPLATES)
     functions = pose_functions(reduction, config.name)
     return write(None, functions, out_dir, config, docs=pose_docs(functions, config),
                  templates=(HEADER_POSE, SOURCE_POSE))

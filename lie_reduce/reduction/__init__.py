@@ -50,6 +50,7 @@ class Reduction:
     controller: Controller | None
     chart: ChartReduction | None
     notes: tuple
+    shape: object = None      # a mechanics.ShapeReduction for specs with 'mechanics:' (5.5)
 
     def to_json(self) -> dict:
         """The ``reduce --json`` document (expressions as sympy-parsable strings)."""
@@ -66,6 +67,8 @@ class Reduction:
                "notes": list(self.notes)}
         if self.chart is not None:
             out["chart"] = self.chart.to_json()
+        if self.shape is not None:
+            out["shape"] = self.shape.to_json()
         return out
 
 
@@ -87,6 +90,15 @@ def reduce(spec) -> Reduction:
         wrong rank, a chart whose coordinates do not reduce.
     """
     spec = as_spec(spec)
+    if "mechanics" in spec.blocks:
+        # Lagrangian reduction first; the derived kinematics go through the rest (5.5)
+        from lie_reduce.mechanics import mechanical_reduction
+        return mechanical_reduction(spec, _reduce_task)
+    return _reduce_task(spec)
+
+
+def _reduce_task(spec: TaskSpec) -> Reduction:
+    """The task reduction of a kinematic spec (the body of :func:`reduce`)."""
     group = spec.group
     params = tuple(spec.parameter_symbols().values())
     phi = spec.task_sympy()

@@ -55,6 +55,8 @@ def to_text(red) -> str:
         for name, f in ch.inputs.items():
             out.append(f"  f_{name} = {_vec(f)}")
         out.append(f"  singular where {' or '.join(f'{e} = 0' for e in ch.singular_set)}")
+    if getattr(red, "shape", None) is not None:      # a mechanical system (5.5)
+        out.extend(red.shape.text_lines())
     for note in red.notes:
         out.append(f"note: {note}")
     return "\n".join(out)

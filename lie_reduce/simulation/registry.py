@@ -15,7 +15,10 @@ import importlib
 __all__ = ["STUDY_KINDS", "DEFAULT_KINDS", "runner_for"]
 
 #: kind -> "module:function"
-STUDY_KINDS: dict[str, str] = {}
+STUDY_KINDS: dict[str, str] = {
+    # random starts of a mechanical system's full constrained dynamics (thesis 5.5)
+    "mechanics_random": "lie_reduce.mechanics.study:run",
+}
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
 DEFAULT_KINDS: dict[str, str] = {}
