@@ -215,3 +215,9 @@ def test_system_is_required_without_mechanics():
                      if not ln.startswith("  ") and not ln.startswith("mechanics"))
     with pytest.raises(SpecError, match="missing field 'system'"):
         lie_reduce.load_spec(text)
+
+
+def test_system_and_mechanics_together_is_an_error():
+    text = OFFSET + "system:\n  inputs: {v: [1, 0, 0]}\n"
+    with pytest.raises(SpecError, match="remove 'system:'"):
+        lie_reduce.reduce(text)

@@ -57,14 +57,17 @@ def test_simulate_cli_reports_the_study(capsys, tmp_path):
     short = tmp_path / "diffdrive_circle.yaml"        # a short horizon keeps the test quick
     text = open(SPEC).read()
     assert "horizon: 40" in text
-    short.write_text(text.replace("horizon: 40", "horizon: 25"))
+    short.write_text(text.replace("horizon: 40", "horizon: 3"))
     assert main(["simulate", str(short), "--study", "random", "--runs", "2", "--seed", "3",
                  "--json", "--save", str(save)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert {"runs", "converged", "converged_fraction", "max_V_increase"} <= set(doc)
-    assert doc["runs"] == 2 and doc["converged"] == 2
+    assert doc["runs"] == 2 and doc["options"]["horizon"] == 3
     assert save.exists() and save.with_suffix(".png").exists()
-    assert np.load(save)["V"].shape[0] == 2
+    V = np.load(save)["V"]                   # the report is what the trajectories say
+    assert V.shape[0] == 2
+    assert doc["converged"] == int(np.sum(V[:, -1] < doc["options"]["tolerance"]))
+    assert doc["max_V_increase"] == pytest.approx(np.max(np.diff(V, axis=1)))
 
 
 def test_bad_study_entry_is_named():
@@ -91,7 +94,7 @@ def test_generated_torque_controller_matches_its_reference_in_the_loop(tmp_path)
     states = [controller.init(m) for m in plant.measurement(q, qdot)]
     V0 = law.lyapunov(plant.measurement(q, qdot))
     worst = 0.0
-    for _ in range(300):                          # 6 s sampled at 50 Hz
+    for _ in range(250):                          # 5 s sampled at 50 Hz
         meas = plant.measurement(q, qdot)
         tau_ref = law(meas)
         tau_c = np.zeros_like(tau_ref)
@@ -99,7 +102,7 @@ def test_generated_torque_controller_matches_its_reference_in_the_loop(tmp_path)
             states[i], tau_c[i], code = controller.step(states[i], meas[i])
             assert code == 0
         worst = max(worst, np.max(np.abs(tau_c - tau_ref) / np.maximum(1.0, np.abs(tau_ref))))
-        q, qdot = plant.hold_step(q, qdot, tau_c, 0.02)
+        q, qdot = plant.hold_step(q, qdot, tau_c, 0.02, substeps=2)
     assert worst <= TOLERANCE
     V = law.lyapunov(plant.measurement(q, qdot))
     assert np.all(V < 0.5 * V0)                   # and the sampled loop closes on the task

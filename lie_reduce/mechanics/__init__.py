@@ -78,7 +78,11 @@ def kinematic_spec(spec, shape: ShapeReduction):
 def mechanical_reduction(spec, reduce_task):
     """Lagrangian reduction, task reduction (``reduce_task`` of the kinematic spec) and
     backstepping; the Reduction of the kinematic spec with ``shape`` set."""
+    from lie_reduce.errors import SpecError
     from lie_reduce.reduction import _gain_and_values
+    if spec.inputs or spec.drift is not None:
+        raise SpecError("a spec with 'mechanics:' derives its kinematics from the Lagrangian "
+                        "and the constraints; remove 'system:'", file=spec.file, field="system")
     model = read_model(spec)
     shape = lagrangian_reduction(model)
     kinematic = kinematic_spec(spec, shape)
