@@ -221,3 +221,35 @@ def test_system_and_mechanics_together_is_an_error():
     text = OFFSET + "system:\n  inputs: {v: [1, 0, 0]}\n"
     with pytest.raises(SpecError, match="remove 'system:'"):
         lie_reduce.reduce(text)
+
+
+SIDEWAYS = """
+name: diffdrive_sideways
+group: SE2
+parameters: {m: 1.5, J: 0.2, J_w: 0.02, rho_w: 0.1, w: 0.3, rho: 1, k: 1, k_b: 2}
+mechanics:
+  shape: [left, right]
+  body_velocity: [a, b, c]
+  kinetic_energy: 0.5*m*(a**2 + b**2) + 0.5*J*c**2 + 0.5*J_w*(left_dot**2 + right_dot**2)
+  constraints: [a, b - w*c - rho_w*left_dot, b + w*c - rho_w*right_dot]
+  nominal: {b: 1}
+  gain: k_b
+task: 0.5 * norm(rho * e1 - R.T @ p)**2
+"""
+
+
+def test_a_robot_driving_along_its_body_y_axis():
+    # forward is the body y axis and the left wheel comes first: the virtual inputs are the
+    # body velocity components at the echelon pivots (b, c), the circle is to the body's right
+    red = reduction(SIDEWAYS)
+    shape = red.shape
+    assert list(shape.virtual_twists) == ["b", "c"]
+    assert shape.virtual_twists["b"] == (0, 1, 0) and shape.virtual_twists["c"] == (0, 0, 1)
+    rho_w, w = sp.Symbol("rho_w", real=True), sp.Symbol("w", real=True)
+    left, right = sp.symbols("left_dot right_dot", real=True)
+    assert sp.simplify(shape.virtual_inputs["c"] - rho_w * (right - left) / (2 * w)) == 0
+    bs = shape.backstepping
+    assert bs.certified
+    stable = [e for e in bs.equilibria if e["stability"] == "stable"]
+    assert [e["point"] for e in stable] == [[1.0, 0.0]] and stable[0]["nu"] == [1.0, 1.0]
+    assert all(e[0] < 0 for e in stable[0]["eigenvalues"])
