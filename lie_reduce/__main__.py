@@ -71,7 +71,8 @@ def _parser() -> argparse.ArgumentParser:
                     "figure3_4) with the generated controller in the loop on the simulated "
                     "needle; reproducible for a seed, both cores used.")
     sim.add_argument("spec", metavar="SPEC", help="task spec YAML file with design and study")
-    sim.add_argument("--study", default="grid", help="study name (default grid)")
+    sim.add_argument("--study", default=None,
+                     help="study name (default: the first in the spec's study: block, else grid)")
     sim.add_argument("--runs", type=int, help="only the first N runs")
     sim.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     sim.add_argument("--save", metavar="FILE.npz", help="save the trajectories")

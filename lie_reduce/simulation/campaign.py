@@ -137,7 +137,7 @@ def _native(design, observer=None):
     return _NATIVE[key][1]
 
 
-def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
+def simulate(spec, study: str | None = "grid", runs: int | None = None, seed: int = 0,
              progress=None, save=None, *, backend: str = "auto",
              threads: int = 2) -> StudyResult:
     """Run the named ``study`` of ``spec``'s designed controller on the simulated needle.
@@ -145,7 +145,8 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     Parameters
     ----------
     spec : path, YAML text, TaskSpec, or an already computed Design
-    study : ``grid``, ``kappa``, ``figure3_4`` or a study named in the spec's ``study:``
+    study : ``grid``, ``kappa``, ``figure3_4`` or a study named in the spec's ``study:``;
+        None: the first study the spec names (``grid`` if it names none)
     runs : the first N runs of the grid (for ``kappa``: of each side); None: all
     seed : noise seed; run i's noise is a function of (seed, i) only (bit-for-bit repeatable)
     progress : optional ``callback(done, total)``
@@ -156,6 +157,8 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     threads : threads of the C loop
     """
     t_setup = time.perf_counter()
+    if study is None:
+        study = _first_study(spec)
     external = _registered(spec, study)
     if external is not None:
         run, task_spec, entry = external
@@ -230,14 +233,27 @@ def simulate(spec, study: str = "grid", runs: int | None = None, seed: int = 0,
     return result
 
 
-def _registered(spec, study: str):
-    """(runner, TaskSpec, entry) when ``study`` is of a kind in the registry, else None."""
+def _task_spec(spec):
     import lie_reduce
     if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
+        return spec.reduction.spec
+    if hasattr(spec, "blocks"):
+        return spec
+    if isinstance(spec, (str, os.PathLike)) and Path(spec).is_file():
+        return lie_reduce.load_spec(spec)
+    return lie_reduce.parse_spec(str(spec))
+
+
+def _first_study(spec) -> str:
+    names = list(_task_spec(spec).blocks.get("study") or {})
+    return names[0] if names else "grid"
+
+
+def _registered(spec, study: str):
+    """(runner, TaskSpec, entry) when ``study`` is of a kind in the registry, else None."""
+    if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
         return None
-    task_spec = spec if hasattr(spec, "blocks") else (
-        lie_reduce.load_spec(spec) if isinstance(spec, (str, os.PathLike))
-        and Path(spec).is_file() else lie_reduce.parse_spec(str(spec)))
+    task_spec = _task_spec(spec)
     entry = (task_spec.blocks.get("study") or {}).get(study)
     run = runner_for(study, entry)
     return None if run is None else (run, task_spec, entry)
