@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import lie_reduce
+from hostile_driver import SanitizersUnavailable, run_hostile
 from c_helpers import assert_compiles_strictly, cc
 from lie_reduce.codegen import CFLAGS, CasadiController, CodegenConfig, codegen
 from lie_reduce.codegen.functions import bound_expressions, controller_functions
@@ -130,83 +131,16 @@ def test_golden(generated, observer, role):
 
 
 # -- hostile measurements under the sanitizers ---------------------------------------------
-DRIVER = r"""
-#include <float.h>
-#include <math.h>
-#include <stdio.h>
-#include <string.h>
-#include "needle_planar.h"
-
-static unsigned long long rng_state = 88172645463325252ULL;
-static double uniform(void) {            /* xorshift64, [0, 1) */
-  rng_state ^= rng_state << 13; rng_state ^= rng_state >> 7; rng_state ^= rng_state << 17;
-  return (double)(rng_state >> 11) * (1.0 / 9007199254740992.0);
-}
-static double measurement(void) {
-  double r = uniform(), v = 2.0 * uniform() - 1.0;
-  if (r < 0.45) return 5.0 * v;
-  if (r < 0.55) return 1e300 * v;
-  if (r < 0.60) return v < 0 ? -DBL_MAX : DBL_MAX;
-  if (r < 0.67) return NAN;
-  if (r < 0.74) return INFINITY;
-  if (r < 0.81) return -INFINITY;
-  if (r < 0.88) return 1e-310 * v;
-  return 1e8 * v;
-}
-int main(void) {
-  double state[NEEDLE_PLANAR_N_STATE], saved[NEEDLE_PLANAR_N_STATE];
-  double u[NEEDLE_PLANAR_N_INPUT], y[NEEDLE_PLANAR_N_MEAS];
-  long i, accepted = 0, refused = 0;
-  int j, code;
-  y[0] = NAN;
-  needle_planar_init(state, y);
-  for (i = 0; i < STEPS; ++i) {
-    y[0] = measurement();
-    if (i % 997 == 0) needle_planar_init(state, y);
-    memcpy(saved, state, sizeof state);
-    u[0] = 12345.0;
-    code = needle_planar_step(state, y, u);
-    if (code == 0) {
-      ++accepted;
-      for (j = 0; j < NEEDLE_PLANAR_N_STATE; ++j)
-        if (!isfinite(state[j])) { printf("non-finite state at %ld\n", i); return 3; }
-      if (!(fabs(u[0]) <= LIMIT)) { printf("input %g beyond the limit at %ld\n", u[0], i); return 4; }
-      if (!isfinite(y[0])) { printf("accepted a non-finite measurement at %ld\n", i); return 5; }
-    } else {
-      ++refused;
-      if (memcmp(saved, state, sizeof state) != 0 || u[0] != 12345.0) {
-        printf("code %d but state or input written at %ld\n", code, i); return 6; }
-      if (!isfinite(y[0]) && code != NEEDLE_PLANAR_BAD_MEASUREMENT) { printf("code %d\n", code); return 7; }
-    }
-  }
-  printf("%ld %ld\n", accepted, refused);
-  return 0;
-}
-"""
-
-
 @pytest.mark.parametrize("observer", OBSERVERS)
 def test_a_million_hostile_steps_under_address_and_undefined_sanitizers(generated, observer,
                                                                         tmp_path):
-    result = generated[observer]
-    (tmp_path / "driver.c").write_text(DRIVER)
-    exe = tmp_path / "driver"
     try:
-        cc(*CFLAGS[:-1], "-O1", "-g", "-fsanitize=address,undefined",
-            "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-DSTEPS=1000000L",
-            f"-DLIMIT={planar().options.input_limit!r}", f"-I{result.out_dir}",
-            str(tmp_path / "driver.c"), *map(str, result.c_sources), "-lm", "-o", str(exe))
-    except AssertionError as exc:
-        if "sanitize" in str(exc) or "asan" in str(exc).lower():
-            pytest.skip(f"the compiler cannot build with the sanitizers: {exc}")
-        raise
-    env = {**os.environ, "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1"}
-    proc = subprocess.run([str(exe)], capture_output=True, text=True, env=env, timeout=120)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stderr == ""
-    accepted, refused = map(int, proc.stdout.split())
+        accepted, refused = run_hostile(generated[observer], tmp_path,
+                                        limit=planar().options.input_limit)
+    except SanitizersUnavailable as exc:
+        pytest.skip(f"the compiler cannot build with the sanitizers: {exc}")
     print(f"\n{observer}: {accepted} accepted, {refused} refused", file=sys.stderr)
-    assert accepted + refused == 1_000_000 and accepted > 50_000 and refused > 200_000, proc.stdout
+    assert accepted > 50_000 and refused > 200_000
 
 
 # -- in the loop ----------------------------------------------------------------------------

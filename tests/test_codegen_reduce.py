@@ -21,6 +21,7 @@ from scipy.spatial.transform import Rotation
 
 import lie_reduce
 from c_helpers import assert_compiles_strictly
+from hostile_driver import SanitizersUnavailable, run_hostile
 from lie_reduce.bridge import numeric_function
 from lie_reduce.check import as_spec
 from lie_reduce.codegen import CodegenError, codegen, has_design
@@ -266,3 +267,24 @@ def test_non_finite_result_returns_2_and_writes_nothing(compiled):
     state = c.init(np.zeros(c.n_meas))
     after, u, code = c.step(state, [1.0, 0.0, 1.0, 0.0, 1e308, 1e308])
     assert code == 2 and np.array_equal(after, state) and np.isnan(u)
+
+
+@pytest.mark.parametrize("name", SPECS)
+def test_a_million_hostile_steps_under_address_and_undefined_sanitizers(generated, name,
+                                                                        tmp_path):
+    """The same driver as the needle's: every Chapter 5 controller keeps the API's promise."""
+    try:
+        accepted, refused = run_hostile(generated[name], tmp_path)
+    except SanitizersUnavailable as exc:
+        pytest.skip(f"the compiler cannot build with the sanitizers: {exc}")
+    assert accepted > 200_000 and refused > 200_000
+
+
+def test_the_mechanical_torque_controller_survives_a_million_hostile_steps(tmp_path):
+    result = codegen(None, tmp_path / "gen", reduction=lie_reduce.reduce(
+        "derivations/diffdrive_circle.yaml"))
+    try:
+        accepted, refused = run_hostile(result, tmp_path)
+    except SanitizersUnavailable as exc:
+        pytest.skip(f"the compiler cannot build with the sanitizers: {exc}")
+    assert accepted > 200_000 and refused > 200_000
