@@ -143,3 +143,16 @@ def test_study_errors():
     with pytest.raises(ValueError, match="unknown field"):
         get_study("grid", {"grid": {"level": 3}})
     assert get_study("grid", {"grid": {"levels": 3}}).levels == 3
+
+
+@pytest.mark.parametrize("study, runs", [("figure3_4", None), ("kappa", 12)])
+def test_save_writes_the_trajectories_and_a_figure(tmp_path, study, runs):
+    import matplotlib.image
+    r = simulate(planar(), study, runs=runs, seed=3, save=tmp_path / "s.npz")
+    data = np.load(tmp_path / "s.npz")
+    assert data["x"].shape == (r.runs, 121) and np.array_equal(data["x_end"], r.x_end)
+    image = matplotlib.image.imread(r.figure)
+    assert image.shape[0] > 200 and image.shape[1] > 400
+    # not a blank canvas: the curves put many distinct colours on it
+    assert len(np.unique(image.reshape(-1, image.shape[-1]), axis=0)) > 50
+    assert r.to_json()["figure"] == r.figure and "saved" in r.summary()

@@ -45,6 +45,28 @@ class StudyResult:
     extra: dict = field(default_factory=dict)
     hardware: Hardware = field(default_factory=Hardware)
     observer: str = ""
+    sample: float = 1.0                   # mm of insertion per sample
+    figure: str | None = None
+
+    def group_counts(self, mask) -> dict:
+        """converged, diverged, ... over the runs selected by the boolean ``mask``."""
+        return self._counts(np.asarray(mask, dtype=bool))
+
+    def summary(self) -> str:
+        """One line for people (what the CLI prints without --json)."""
+        doc = self._counts(np.ones(self.runs, bool))
+        line = (f"{self.study.name}: {doc['runs']} runs, converged {doc['converged']} "
+                f"({doc['converged_fraction']:.4f}), diverged {doc['diverged']}, "
+                f"non-finite {doc['nonfinite']}, {self.wall_s:.3f} s")
+        if len(self.groups) > 1:
+            parts = []
+            for i, name in enumerate(self.groups):
+                c = self._counts(self.group == i)
+                parts.append(f"{name} {c['converged_fraction']:.4f}/{c['diverged']}")
+            line += " [" + ", ".join(parts) + "]"
+        if self.saved:
+            line += f"; saved {self.saved}" + (f" and {self.figure}" if self.figure else "")
+        return line
 
     @property
     def runs(self) -> int:
@@ -101,6 +123,8 @@ class StudyResult:
                 out["groups"][name] = entry
         if self.saved:
             out["saved"] = self.saved
+        if self.figure:
+            out["figure"] = self.figure
         out.update(self.extra)
         return out
 
@@ -223,13 +247,15 @@ def simulate(spec, study: str | None = "grid", runs: int | None = None, seed: in
     result = StudyResult(st, seed, backend, x_end, flags, table.group, table.groups,
                          table.start, table.plant_kappa, kappa, wall, setup_s, threads,
                          xt, ut, group_controller_kappa=[_kappa(d) for d in designs],
-                         hardware=hardware, observer=design.options.observer)
+                         hardware=hardware, observer=design.options.observer, sample=sample)
     if save is not None:
         np.savez_compressed(save, x=xt, u=ut, x_end=x_end, flags=flags, start=table.start,
                             plant_kappa=table.plant_kappa, group=table.group,
                             groups=np.array(table.groups), open_loop=table.open_loop,
                             run_index=table.run_index, seed=seed, study=st.name)
         result.saved = str(save)
+        from lie_reduce.simulation.figures import plot_study
+        result.figure = str(plot_study(result, Path(save).with_suffix(".png")))
     return result
 
 
