@@ -11,7 +11,10 @@ step), a ``Makefile`` (static and shared library) and ``<name>_step.casadi`` /
     void needle_planar_init(double state[...], const double meas0[...]);
     int  needle_planar_step(double state[...], const double meas[...], double input[...]);
 
-A spec with ``output:`` and ``design:`` gets that design's observer-based controller; any
+A spec with ``output:``, ``design:`` and an ``observer:`` block gets the coupled pose
+observer with the planar controller (:mod:`lie_reduce.codegen.observer`, measurement the tip
+position, plus ``<name>_estimate(state, pose)``); with ``output:`` and ``design:`` only, that
+design's observer-based controller; any
 other spec gets the certified static feedback of :func:`lie_reduce.reduce`
 (:mod:`lie_reduce.codegen.pose`: measurement the full pose, R row-major then p, input the
 spec's inputs, ``N_STATE`` 1 unused double); a spec with neither raises
@@ -63,6 +66,9 @@ def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
             spec = as_spec(spec)
             if not has_design(spec):
                 reduction = lie_reduce.reduce(spec)
+            elif "observer" in spec.blocks and config.observer is None:
+                from lie_reduce.codegen.observer import codegen_observer
+                return codegen_observer(spec, out_dir, config)
         if reduction is not None:
             return _codegen_reduce(reduction, out_dir, config)
         design = lie_reduce.design(spec, regions=False)

@@ -49,6 +49,7 @@ class ControllerFunctions:
     n_input: int
     state_layout: tuple            # a name per state entry
     reference: ReferenceController
+    estimate: casadi.Function | None = None   # (state) -> the reduced estimate q the input uses
 
     def memory_to_state(self, memory) -> np.ndarray:
         """The reference's :class:`~lie_reduce.design.reference.Memory` as a state array."""
@@ -135,6 +136,7 @@ def controller_functions(design, observer: str | None = None, name: str | None =
                                     casadi.DM([P0[i, j] for i, j in tri]), 0.0)
         layout = tuple([f"q_hat[{sym}]" for sym in fl.state]
                        + [f"P[{i}][{j}]" for i, j in tri] + ["u_held"])
+        estimate = state[:n]
     else:
         Ad, Bd = casadi.DM(ref.Ad), casadi.DM(ref.Bd.reshape(-1, 1))
         Cd, Ld = casadi.DM(ref.Cd.reshape(1, -1)), casadi.DM(ref.Ld.reshape(-1, 1))
@@ -149,6 +151,7 @@ def controller_functions(design, observer: str | None = None, name: str | None =
         state_next = casadi.vertcat(s_next, u)
         init_state = casadi.vertcat(y0, casadi.DM.zeros(k - 1, 1), 0.0)
         layout = tuple([f"s_hat[{sym}]" for sym in fl.s_symbols] + ["u_held"])
+        estimate = q_hat
     prefix = f"{name}_{observer}"
     # merge the subexpressions built twice (the model's sin/cos and its Jacobian's): the
     # same operations on the same numbers, about half the trigonometric calls
@@ -157,7 +160,10 @@ def controller_functions(design, observer: str | None = None, name: str | None =
     step = casadi.Function(f"{prefix}_step", [state, y], [state_next, u],
                            ["state", "meas"], ["state_next", "input"])
     init = casadi.Function(f"{prefix}_init", [y0], [init_state], ["meas0"], ["state"])
-    return ControllerFunctions(name, observer, init, step, 1, n_state, 1, layout, ref)
+    estimate_fn = casadi.Function(f"{prefix}_reduced_estimate", [state], [estimate], ["state"],
+                                  ["q_hat"])
+    return ControllerFunctions(name, observer, init, step, 1, n_state, 1, layout, ref,
+                               estimate_fn)
 
 
 class CasadiController:

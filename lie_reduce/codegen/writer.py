@@ -132,6 +132,8 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     gen = casadi.CodeGenerator(casadi_name, CASADI_OPTIONS)
     gen.add(functions.step)
     gen.add(functions.init)
+    for extra in getattr(functions, "extra_functions", ()):   # e.g. the observer's estimate
+        gen.add(extra)
     gen.generate(str(out_dir) + "/")
     csrc = out_dir / f"{casadi_name}.c"
     csrc.write_text(_mark_parameters_used(csrc.read_text()))

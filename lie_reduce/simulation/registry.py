@@ -15,10 +15,18 @@ import importlib
 __all__ = ["STUDY_KINDS", "DEFAULT_KINDS", "runner_for"]
 
 #: kind -> "module:function"
-STUDY_KINDS: dict[str, str] = {}
+STUDY_KINDS: dict[str, str] = {
+    # Chapter 4 (issue 7): the pose observers
+    "deadbeat": "lie_reduce.observers.deadbeat_study:run_deadbeat",
+    "asymptotic": "lie_reduce.observers.asymptotic_study:run_asymptotic",
+    "generated": "lie_reduce.observers.asymptotic_study:run_generated",
+}
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
-DEFAULT_KINDS: dict[str, str] = {}
+DEFAULT_KINDS: dict[str, str] = {
+    "deadbeat": "deadbeat", "figure4_3": "asymptotic", "figure4_4": "asymptotic",
+    "observer_loop": "generated",
+}
 
 
 def runner_for(name: str, entry) -> object | None:
