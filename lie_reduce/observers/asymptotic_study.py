@@ -53,9 +53,9 @@ class ChartInverse:
         pose = np.asarray(pose, dtype=float).ravel()
         for _ in range(20):
             g, J = (np.asarray(v, dtype=float) for v in self._f(q))
-            dq = np.linalg.lstsq(J, pose - g.ravel(), rcond=None)[0]
+            dq = np.linalg.solve(J.T @ J, J.T @ (pose - g.ravel()))   # J has full rank
             q += dq
-            if np.max(np.abs(dq)) < 1e-15:
+            if np.max(np.abs(dq)) < 1e-12:   # quadratic: the next step would be ~1e-24
                 break
         return q
 
@@ -103,8 +103,9 @@ def closed_loop(controller, system, chart, g0_pose, q0, offset, length, noise, s
                 measured, coordinates=None):
     """One insertion with ``controller`` (init/step API on the measurement vector).
 
-    Returns (truth (length + 1, n), estimate poses (length + 1, 12), inputs (length,),
-    estimated coordinates or None, flags). Measurement k is taken at sample k; the observer
+    Returns (truth (length + 1, n), estimate poses (length + 1, 12; only without
+    ``coordinates``), inputs (length,), estimated coordinates (with ``coordinates``, a
+    function of the memory) or None, flags). Measurement k is taken at sample k; the observer
     is stepped with it and its input held until sample k + 1.
     """
     n_meas = len(offset)
@@ -120,16 +121,18 @@ def closed_loop(controller, system, chart, g0_pose, q0, offset, length, noise, s
     q, flags = np.array(q0, dtype=float), 0
     for k in range(length + 1):
         vec = np.concatenate([g[:3, :3].ravel(), g[:3, 3]])
-        q = chart(vec, q)
+        guess = q if k < 2 else 2 * truth[k - 1] - truth[k - 2]    # extrapolated: fewer steps
+        q = chart(vec, guess)
         truth[k] = q
         y = measured(q) + eta[k]
         if k == 0:
             memory = controller.init(y + offset)
         memory, u, code = controller.step(memory, y)
         flags |= int(code != 0)
-        poses[k] = controller.pose(memory)
         if est is not None:
             est[k] = coordinates(memory)
+        else:
+            poses[k] = controller.pose(memory)
         if k < length:
             inputs[k] = u
             g = g @ system.increment([u])

@@ -91,7 +91,14 @@ class CoupledObserver:
         from lie_reduce.observers.options import read_observer_options
         spec = as_spec(spec)
         self.spec = spec
-        self.design = design or lie_reduce.design(spec, regions=False)
+        if design is None:
+            from pathlib import Path
+
+            from lie_reduce.simulation.campaign import load_design
+            # memoised by path and modification time: studies and codegen share one design
+            design = load_design(spec.file) if Path(spec.file).is_file() else \
+                lie_reduce.design(spec, regions=False)
+        self.design = design
         self.options = read_observer_options(spec)
         self.planar = ReferenceController(self.design, self.options.reduced)
         self.immersion = im = derive_immersion(spec, self.design.reduction,
@@ -241,6 +248,26 @@ class CoupledObserver:
         return np.asarray(self._chart_pose_np(*self.coordinates(memory)), dtype=float).ravel()
 
 
+_OBSERVERS: dict = {}
+
+
 def coupled_observer(spec, design=None) -> CoupledObserver:
-    """The coupled observer-controller of ``spec`` (path, YAML text or TaskSpec)."""
-    return CoupledObserver(spec, design)
+    """The coupled observer-controller of ``spec`` (path, YAML text or TaskSpec).
+
+    Memoised for a spec read from a file (by path and modification time), so the studies,
+    ``codegen`` and tests build the design once per process.
+    """
+    import os
+    from pathlib import Path
+    from lie_reduce.check import as_spec
+    spec = as_spec(spec)
+    key = None
+    if design is None and Path(spec.file).is_file():
+        path = Path(spec.file).resolve()
+        key = (str(path), os.stat(path).st_mtime_ns)
+        if key in _OBSERVERS:
+            return _OBSERVERS[key]
+    obs = CoupledObserver(spec, design)
+    if key is not None:
+        _OBSERVERS[key] = obs
+    return obs

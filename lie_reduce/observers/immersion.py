@@ -21,7 +21,9 @@ printed; the derived ``A(r)`` here equals ``T A_h`` up to the ordering of the pa
 Example
 -------
 >>> import lie_reduce
->>> im = derive_immersion(lie_reduce.load_spec("derivations/needle_planar.yaml"))
+>>> from lie_reduce.simulation.campaign import load_design      # memoised: one design per file
+>>> spec = lie_reduce.load_spec("derivations/needle_observer.yaml")
+>>> im = derive_immersion(spec, load_design("derivations/needle_observer.yaml").reduction)
 >>> im.names, im.fiber
 (('y', 'z', 'cos(alpha)', 'sin(alpha)'), ('y', 'z', 'alpha'))
 >>> im.A[0, 3], im.A[2, 3]
