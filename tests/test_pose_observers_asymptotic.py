@@ -144,9 +144,13 @@ def test_generated_observer_controller_matches_python_in_the_loop(obs, spec, tmp
     assert code == 1 and m2 is m
 
 
-def test_state_layout_and_reference_memory_agree(obs, tmp_path):
+@pytest.mark.parametrize("reduced", ["ekf", "luenberger"])
+def test_state_layout_and_reference_memory_agree(obs, reduced):
     from lie_reduce.codegen.observer import memory_to_state, observer_functions
+    from lie_reduce.observers.coupled import CoupledObserver
+    obs = CoupledObserver(obs.spec, obs.design, reduced=reduced)
     f = observer_functions(obs)
+    assert f.observer == f"coupled_{reduced}"
     m = obs.init([-2.5, 1.0, 3.0])
     state = np.asarray(f.init([-2.5, 1.0, 3.0]), dtype=float).ravel()
     assert np.allclose(state, memory_to_state(f, m), atol=1e-15)

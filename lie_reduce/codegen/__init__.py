@@ -66,7 +66,7 @@ def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
             spec = as_spec(spec)
             if not has_design(spec):
                 reduction = lie_reduce.reduce(spec)
-            elif "observer" in spec.blocks and config.observer is None:
+            elif "observer" in spec.blocks:
                 from lie_reduce.codegen.observer import codegen_observer
                 return codegen_observer(spec, out_dir, config)
         if reduction is not None:

@@ -156,13 +156,16 @@ def codegen_observer(spec, out_dir, config: CodegenConfig | None = None, *, obse
     """Generate the coupled observer-controller of ``spec`` into ``out_dir``.
 
     ``observer`` is an already built :class:`~lie_reduce.observers.coupled.CoupledObserver`
-    (saves the design's seconds); ``options`` override :class:`CodegenConfig` fields.
+    (saves the design's seconds); ``options`` override :class:`CodegenConfig` fields, and
+    ``config.observer`` (``ekf`` / ``luenberger``) chooses the reduced observer.
     """
     from lie_reduce.codegen.templates import HEADER_OBSERVER, SOURCE_OBSERVER
     from lie_reduce.codegen.writer import write
-    from lie_reduce.observers.coupled import coupled_observer
+    from lie_reduce.observers.coupled import CoupledObserver, coupled_observer
     config = replace(config or CodegenConfig(), **options)
     obs = observer or coupled_observer(spec)
+    if config.observer is not None and config.observer != obs.planar.observer:
+        obs = CoupledObserver(obs.spec, obs.design, reduced=config.observer)
     functions = observer_functions(obs, config.name)
     return write(obs.design, functions, out_dir, config, docs=_docs(functions, config),
                  templates=(HEADER_OBSERVER, SOURCE_OBSERVER))

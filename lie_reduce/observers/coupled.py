@@ -81,9 +81,12 @@ def fiber_gains(Phi, C, poles_continuous=None, step=1.0, noise_variance=1.0,
 
 
 class CoupledObserver:
-    """Reference implementation (numpy + the CasADi model functions) of the coupled observer."""
+    """Reference implementation (numpy + the CasADi model functions) of the coupled observer.
 
-    def __init__(self, spec, design=None):
+    ``reduced`` (``ekf`` or ``luenberger``) overrides the spec's ``observer.reduced``.
+    """
+
+    def __init__(self, spec, design=None, reduced: str | None = None):
         import lie_reduce
         from lie_reduce.check import as_spec
         from lie_reduce.design.reference import ReferenceController
@@ -100,7 +103,8 @@ class CoupledObserver:
                 lie_reduce.design(spec, regions=False)
         self.design = design
         self.options = read_observer_options(spec)
-        self.planar = ReferenceController(self.design, self.options.reduced)
+        # reduced: ekf or luenberger overriding observer.reduced (itself design.observer's)
+        self.planar = ReferenceController(self.design, reduced or self.options.reduced)
         self.immersion = im = derive_immersion(spec, self.design.reduction,
                                                self.options.measurement)
         fl, values = self.design.linearization, self.design.values
