@@ -144,3 +144,19 @@ def test_bad_deadbeat_entries_name_the_field():
     with pytest.raises(lie_reduce.errors.SpecError, match="0 < low < high"):
         run_deadbeat(needle(), "deadbeat", {"noise_mm": [1, 0.1]}, runs=1, seed=0,
                      progress=None, save=None)
+
+
+def test_constrained_least_squares_is_exact_and_beats_projection_on_short_insertions():
+    system = SampledSystem.from_spec(needle())
+    g0 = SE3.exp(np.array([0.5, 1.0, -2.0, -0.7, 0.2, 0.9]))
+    for spins in ([0.035] * 3, [0.0] * 4):                    # rank three and rank two
+        p, Ubar = samples(system, spins, g0)
+        R0 = estimate_initial_rotation(displacements(p), translations(Ubar), method="constrained")
+        assert geodesic_angle(g0[:3, :3], R0) < 1e-9
+    entry = {"noise_mm": [0.1, 1], "noise_levels": 2, "insertion": ["1/(4*kappa)"], "runs": 40}
+    err = {m: np.array(run_deadbeat(needle(), "deadbeat", {**entry, "method": m}, runs=None,
+                                    seed=1, progress=None, save=None).error_deg)
+           for m in ("projected", "constrained")}
+    assert np.all(err["constrained"] < err["projected"] / 2)
+    with pytest.raises(ValueError, match="unknown method"):
+        estimate_initial_rotation(np.eye(3), np.eye(3), method="svd")

@@ -84,8 +84,14 @@ def _complement(a, b) -> np.ndarray:
     return np.array([-a[1], a[0]])
 
 
-def estimate_initial_rotation(P, Q, tolerance: float = RANK_TOLERANCE) -> np.ndarray:
+def estimate_initial_rotation(P, Q, tolerance: float = RANK_TOLERANCE,
+                              method: str = "projected") -> np.ndarray:
     """R(0) from ``P = R(0) Q`` (4.4): least squares, completed if rank n - 1, projected.
+
+    ``method="projected"`` (the default, as the issue asks): the linear least squares
+    ``P Q^+`` projected onto SO(n). ``method="constrained"``: the thesis's first option, the
+    least squares over SO(n) itself (Wahba's problem, solved by the SVD of ``P Q^T``); it
+    weighs every sample equally instead of through ``(Q Q^T)^-1``.
 
     Raises
     ------
@@ -117,6 +123,10 @@ def estimate_initial_rotation(P, Q, tolerance: float = RANK_TOLERANCE) -> np.nda
         j = int(np.argmax(comps))
         Q = np.column_stack([Q, _complement(Q[:, i], Q[:, j])])
         P = np.column_stack([P, _complement(P[:, i], P[:, j])])
+    if method == "constrained":
+        return project_to_rotations(P @ Q.T)
+    if method != "projected":
+        raise ValueError(f"unknown method {method!r} (projected, constrained)")
     least_squares = P @ np.linalg.pinv(Q)
     return project_to_rotations(least_squares)
 

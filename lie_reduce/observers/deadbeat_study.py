@@ -14,6 +14,7 @@ mean over the runs is reported in degrees. Entry fields (``study: deadbeat:``)::
     insertion: [1/(4*kappa), ..., 2/kappa]   # mm, rounded to whole samples
     rotation_deg: 2          # spin per sample
     runs: 200                # Monte Carlo runs per point (--runs overrides)
+    method: projected        # or constrained (least squares on SO(3) itself)
 """
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ from lie_reduce.observers.system import SampledSystem, counter_uniform
 
 __all__ = ["DeadbeatResult", "run_deadbeat", "random_rotations"]
 
-FIELDS = ("kind", "noise_mm", "noise_levels", "insertion", "rotation_deg", "runs")
+FIELDS = ("kind", "noise_mm", "noise_levels", "insertion", "rotation_deg", "runs", "method")
 
 
 @dataclass
@@ -44,11 +45,13 @@ class DeadbeatResult:
     wall_s: float
     saved: list = field(default_factory=list)
     spread_deg: list = field(default_factory=list)   # std over runs, same shape
+    method: str = "projected"
 
     def to_json(self) -> dict:
         out = {"study": "deadbeat", "noise_mm": self.noise_mm, "insertion_mm": self.insertion_mm,
                "error_deg": self.error_deg, "error_std_deg": self.spread_deg,
-               "runs": self.runs, "seed": self.seed, "wall_s": self.wall_s}
+               "runs": self.runs, "seed": self.seed, "method": self.method,
+               "wall_s": self.wall_s}
         if self.saved:
             out["saved"] = self.saved
         return out
@@ -97,13 +100,17 @@ def _settings(spec, entry):
     rotation = np.radians(constant(spec, entry.get("rotation_deg", 2), "study.deadbeat."
                                    "rotation_deg"))
     runs = int(entry.get("runs", 200))
-    return np.logspace(np.log10(lo), np.log10(hi), levels), insertion, rotation, runs
+    method = entry.get("method", "projected")
+    if method not in ("projected", "constrained"):
+        raise SpecError(f"unknown method {method!r} (projected, constrained)", file=spec.file,
+                        field="study.deadbeat.method")
+    return np.logspace(np.log10(lo), np.log10(hi), levels), insertion, rotation, runs, method
 
 
 def run_deadbeat(spec, name, entry, *, runs=None, seed=0, progress=None, save=None):
     """The registered runner of study kind ``deadbeat``."""
     t0 = time.perf_counter()
-    noises, insertion, rotation, default_runs = _settings(spec, entry)
+    noises, insertion, rotation, default_runs, method = _settings(spec, entry)
     runs = int(runs or default_runs)
     system = SampledSystem.from_spec(spec)
     if len(system.inputs) != 1:
@@ -129,7 +136,8 @@ def run_deadbeat(spec, name, entry, *, runs=None, seed=0, progress=None, save=No
             e = np.empty(runs)
             for r in range(runs):
                 p = clean[r, :N + 1] + amp * unit[r, :N + 1]
-                R = estimate_initial_rotation((p[1:] - p[0]).T, Q_all[:, :N])
+                R = estimate_initial_rotation((p[1:] - p[0]).T, Q_all[:, :N],
+                                              method=method)
                 e[r] = geodesic_angle(R0[r], R)
             row.append(float(np.degrees(e.mean())))
             srow.append(float(np.degrees(e.std())))
@@ -139,7 +147,8 @@ def run_deadbeat(spec, name, entry, *, runs=None, seed=0, progress=None, save=No
         errors.append(row)
         spreads.append(srow)
     result = DeadbeatResult([float(v) for v in noises], [N * system.step for N in samples],
-                            errors, runs, seed, time.perf_counter() - t0, spread_deg=spreads)
+                            errors, runs, seed, time.perf_counter() - t0, spread_deg=spreads,
+                            method=method)
     if save is not None:
         result.saved = _save(result, save)
     return result

@@ -44,11 +44,18 @@ def figure_asymptotic(result, path) -> Path:
     for col, idx in enumerate((left, right)):
         for row, i in enumerate(idx):
             ax = axes[row][col]
-            scale = np.degrees(1) if result.angular[i] else 1.0
-            for run in errors:
-                ax.plot(s, run[:, i] * scale, lw=0.8)
-            ax.axhline(0, color="k", lw=0.5)
-            ax.set_ylabel(f"{names[i]} error ({'deg' if result.angular[i] else 'mm'})")
+            unit = "rad" if result.angular[i] else "mm"
+            if result.noise == 0:       # convergence to zero: |error| on a log axis
+                for run in errors:
+                    ax.semilogy(s, np.maximum(np.abs(run[:, i]), 1e-16), lw=0.8)
+                ax.axhline(1e-6, color="k", lw=0.5, ls="--")
+                ax.set_ylabel(f"|{names[i]} error| ({unit})")
+            else:
+                scale = np.degrees(1) if result.angular[i] else 1.0
+                for run in errors:
+                    ax.plot(s, run[:, i] * scale, lw=0.8)
+                ax.axhline(0, color="k", lw=0.5)
+                ax.set_ylabel(f"{names[i]} error ({'deg' if result.angular[i] else 'mm'})")
             ax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("insertion (mm)")
