@@ -18,10 +18,17 @@ __all__ = ["STUDY_KINDS", "DEFAULT_KINDS", "runner_for"]
 STUDY_KINDS: dict[str, str] = {
     # random starts of a mechanical system's full constrained dynamics (thesis 5.5)
     "mechanics_random": "lie_reduce.mechanics.study:run",
+    # Chapter 4 (issue 7): the pose observers
+    "deadbeat": "lie_reduce.observers.deadbeat_study:run_deadbeat",
+    "asymptotic": "lie_reduce.observers.asymptotic_study:run_asymptotic",
+    "generated": "lie_reduce.observers.asymptotic_study:run_generated",
 }
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
-DEFAULT_KINDS: dict[str, str] = {}
+DEFAULT_KINDS: dict[str, str] = {
+    "deadbeat": "deadbeat", "figure4_3": "asymptotic", "figure4_4": "asymptotic",
+    "observer_loop": "generated",
+}
 
 
 def runner_for(name: str, entry) -> object | None:
