@@ -76,6 +76,18 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     sim.add_argument("--save", metavar="FILE.npz", help="save the trajectories")
     sim.add_argument("--json", action="store_true", help="print one JSON document")
+    rep = commands.add_parser(
+        "report", help="self-contained HTML reports of every stage, with the thesis's figures",
+        description="Run reduce, design, codegen and each study of the spec's 'study:' block, "
+                    "and write DIR/<name>.html per spec and DIR/index.html: one file each, "
+                    "CSS inline, figures embedded, MathML, no network; with a 'thesis against "
+                    "lie_reduce' table.")
+    rep.add_argument("specs", nargs="+", metavar="SPEC", help="task spec YAML files")
+    rep.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
+    rep.add_argument("--runs", type=int, help="only the first N runs of each study")
+    rep.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    rep.add_argument("--study", action="append", dest="studies", metavar="NAME",
+                     help="run only this study (repeatable; default: all of the spec's)")
     return parser
 
 
@@ -171,12 +183,40 @@ def _cmd_simulate(args) -> int:
     return EXIT_OK
 
 
+def _report_progress(stream=sys.stderr):
+    """Stage lines always; the runs of a study as one rewritten line on a terminal."""
+    tty = stream.isatty()
+
+    def show(message: str) -> None:
+        if message.endswith(" runs"):
+            if tty:
+                stream.write(f"\r  {message}")
+                done, total = message.rsplit(" ", 2)[-2].split("/")
+                if done == total:
+                    stream.write("\n")
+                stream.flush()
+            return
+        stream.write(f"report: {message}\n")
+        stream.flush()
+    return show
+
+
+def _cmd_report(args) -> int:
+    if args.runs is not None and args.runs < 1:
+        raise LieReduceUsage("--runs must be at least 1")
+    result = lie_reduce.report(args.specs, args.output, runs=args.runs, seed=args.seed,
+                               studies=args.studies, progress=_report_progress())
+    for path in result.files:
+        print(path)
+    return EXIT_OK
+
+
 class LieReduceUsage(LieReduceError, ValueError):
     """A command-line argument out of range."""
 
 
 COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design,
-            "codegen": _cmd_codegen, "simulate": _cmd_simulate}
+            "codegen": _cmd_codegen, "simulate": _cmd_simulate, "report": _cmd_report}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,106 @@
+"""The ``report`` stage: self-contained HTML reports of the derivation, design, generated code
+and studies of each spec, with the thesis's figures and a "thesis against lie_reduce" table.
+
+``report(specs, out_dir)`` runs every stage a spec has (:mod:`~lie_reduce.report.collect`),
+builds the sections that apply (:data:`~lie_reduce.report.sections.SECTIONS`) and writes
+``<name>.html`` per spec and ``index.html``: CSS inline, figures as PNG data URIs, mathematics
+as MathML, no URL, so a report opens anywhere without a network.
+
+Example
+-------
+>>> import tempfile, lie_reduce
+>>> out = lie_reduce.report(["derivations/cart_circle.yaml"], tempfile.mkdtemp())
+>>> sorted(p.name for p in out.files)
+['cart_circle.html', 'index.html']
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = ["report", "ReportResult", "build_spec_report"]
+
+
+@dataclass
+class ReportResult:
+    """What :func:`report` wrote: ``files`` (paths) and ``collected`` (per spec name)."""
+
+    out_dir: Path
+    files: list = field(default_factory=list)
+    collected: dict = field(default_factory=dict)
+    html: dict = field(default_factory=dict)
+
+
+def build_spec_report(collected, *, runs=None, seed=0) -> tuple:
+    """(html, section titles) for one :class:`~lie_reduce.report.collect.Collected`."""
+    from lie_reduce import __version__
+    from lie_reduce.report.page import spec_page
+    from lie_reduce.report.sections import SECTIONS
+    sections = [s for s in (fn(collected) for fn in SECTIONS) if s is not None]
+    page = spec_page(collected.name, getattr(collected.spec, "description", "") or "",
+                     sections, version=__version__, runs_text=_runs_text(runs), seed=seed)
+    return page, [t for t, _ in sections]
+
+
+def _runs_text(runs) -> str:
+    return "every run of each study" if runs is None else f"the first {runs} runs of each study"
+
+
+def _write(path: Path, text: str) -> None:
+    """Whole or nothing: a temporary name, then renamed."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        from lie_reduce.errors import OutputError
+        raise OutputError(f"{path}: cannot write: {exc.strerror}") from None
+
+
+def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=None,
+           studies=None, timing_steps: int = 200_000) -> ReportResult:
+    """Write ``out_dir/<name>.html`` for each spec file and ``out_dir/index.html``.
+
+    Parameters
+    ----------
+    specs : spec file paths (one path is accepted too)
+    out_dir : folder to write (created if missing)
+    runs : the first N runs of each study (None: whole studies, as the thesis's)
+    seed : noise seed of the studies
+    progress : optional ``callback(message)``, one line per stage and study progress
+    studies : names of the studies to run (default: every study in each spec's ``study:``)
+    timing_steps : steps timed for the generated controller's ns per step (0: no timing)
+    """
+    from lie_reduce import __version__
+    from lie_reduce.report.collect import collect
+    from lie_reduce.report.page import index_page
+    from lie_reduce.report.thesis import thesis_rows
+    if isinstance(specs, (str, os.PathLike)):
+        specs = [specs]
+    out = Path(out_dir)
+    result = ReportResult(out)
+    pages, rows = {}, []
+    for path in specs:
+        c = collect(path, runs=runs, seed=seed, progress=progress, studies=studies,
+                    timing_steps=timing_steps)
+        page, titles = build_spec_report(c, runs=runs, seed=seed)
+        pages[f"{c.name}.html"] = page
+        result.collected[c.name] = c
+        result.html[c.name] = page
+        values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
+        gain = ((c.reduce or {}).get("controller") or {}).get("gain")
+        claims = thesis_rows(c.name, c.docs(), {"gain": gain, "values": values})
+        rows.append({"file": f"{c.name}.html", "name": c.name,
+                     "description": getattr(c.spec, "description", "") or "",
+                     "group": c.spec.group.name,
+                     "agree": f"{sum(r.agrees for r in claims)} / {len(claims)}",
+                     "sections": ", ".join(titles)})
+    out.mkdir(parents=True, exist_ok=True)
+    pages["index.html"] = index_page(rows, version=__version__, runs_text=_runs_text(runs),
+                                     seed=seed)
+    for name, text in pages.items():
+        _write(out / name, text)
+        result.files.append(out / name)
+    return result
