@@ -1,9 +1,10 @@
 """The generated-code section's facts: files and sizes, the API, and ns per step measured here.
 
 ``codegen`` writes into a temporary folder; the report keeps the header's declarations, each
-file's size, and the time of one ``<name>_step`` call measured by a small C loop compiled with
-the generated code (best of five repeats; the measurement is a fixed, slowly varying vector,
-so the figure is the cost of the arithmetic, not of a closed loop).
+file's size, and the CPU time (``CLOCK_PROCESS_CPUTIME_ID``, so that other processes on the
+machine count less) of one ``<name>_step`` call, measured by a small C loop compiled with the
+generated code (best of five repeats; the measurement is a fixed, slowly varying vector, so
+the figure is the cost of the arithmetic, not of a closed loop).
 """
 from __future__ import annotations
 
@@ -29,13 +30,13 @@ int main(void) {{
   for (j = 0; j < {NAME}_N_MEAS; ++j) meas[j] = 0.01 * (j + 1);
   {name}_init(state, meas);
   for (rep = 0; rep < 5; ++rep) {{
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t0);
     for (i = 0; i < {steps}L; ++i) {{
       meas[0] = 0.01 + 1e-3 * (double)(i % 97);
       if ({name}_step(state, meas, input) == {NAME}_OK) {{ ++ok; sink += input[0]; }}
       if (i % 120 == 119) {name}_init(state, meas);
     }}
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t1);
     {{
       double ns = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / {steps}.0;
       if (ns < best) best = ns;

@@ -38,7 +38,15 @@ def parse(text) -> sp.Expr:
 
 _FUNCTIONS = {"sin", "cos", "tan", "sqrt", "exp", "log", "atan2", "Abs", "abs", "sec", "csc",
               "cot", "asin", "acos", "atan", "sign", "Max", "Min", "pi", "E", "I",
-              "Rational", "Integer", "Float", "oo"}
+              "Rational", "Integer", "Float", "oo", "Matrix"}
+
+
+#: names the stages write in ASCII that read better as symbols (display only)
+_DISPLAY = {sp.Symbol("lam"): sp.Symbol("lambda"), sp.Symbol("varrho"): sp.Symbol("varrho")}
+
+
+def _display(e):
+    return e.xreplace(_DISPLAY) if hasattr(e, "xreplace") else e
 
 
 def _escaped(markup: str) -> str:
@@ -52,7 +60,7 @@ def math_html(expr, display: str = "inline") -> str:
 
     A string sympy cannot read is shown as escaped text, so a report never fails on it."""
     try:
-        e = parse(expr)
+        e = _display(parse(expr))
         body = _escaped(mathml(e, printer="presentation"))
     except (sp.SympifyError, SyntaxError, TypeError, ValueError):
         return f"<code>{html.escape(str(expr))}</code>"
@@ -65,7 +73,7 @@ def _row(cells) -> str:
 
 def _inner(expr) -> str:
     try:
-        return _escaped(mathml(parse(expr), printer="presentation"))
+        return _escaped(mathml(_display(parse(expr)), printer="presentation"))
     except (sp.SympifyError, SyntaxError, TypeError, ValueError):
         return f"<mtext>{html.escape(str(expr))}</mtext>"
 

@@ -23,6 +23,13 @@ def _e(text) -> str:
     return html.escape(str(text))
 
 
+def _equilibria(pairs) -> str:
+    """Points (MathML vectors as rows) with their stability, one per line."""
+    return "<br>".join(
+        math_html(f"Matrix([[{', '.join(str(c) for c in point)}]])") + f" {_e(stability)}"
+        for point, stability in pairs)
+
+
 def _maths(items) -> str:
     return ", ".join(math_html(x) for x in items)
 
@@ -156,7 +163,7 @@ def _regions(d) -> list:
 
 
 def _codes(items) -> str:
-    return "; ".join(f"<code>{_e(x)}</code>" for x in items or [])
+    return "; ".join(math_html(x) for x in items or [])
 
 
 def _routh(d) -> list:
@@ -203,8 +210,8 @@ def section_codegen(c):
             for f, size in g["sizes"].items()]
     if g.get("ns_per_step") is not None:
         timing = (f'<b data-src="codegen.ns_per_step" data-kind="timing">'
-                  f'{g["ns_per_step"]:.1f} ns</b> (best of 5 repeats of a C loop on this machine '
-                  f"while the report was made, so it depends on the load; "
+                  f'{g["ns_per_step"]:.1f} ns</b> of CPU time (best of 5 repeats of a C loop on '
+                  f"this machine while the report was made; "
                   f"<code>{_e(g.get('cflags', ''))}</code>)")
     else:
         timing = "not timed"
@@ -262,13 +269,21 @@ def section_thesis(c):
     body = []
     for r in rows:
         shown = r.thesis
-        thesis_cell = (value_cell(shown, math=True) if r.compare != "equilibria" else
-                       f"<td><code>{_e(shown)}</code></td>")
+        if r.compare == "equilibria":
+            thesis_cell = "<td>" + _equilibria((p, st) for p, st in shown) + "</td>"
+        else:
+            thesis_cell = value_cell(shown, math=True)
         cls = "ok" if r.agrees else ("na" if r.status == "not in this run" else "bad")
+        if r.ours is None:
+            ours_cell = "<td>&mdash;</td>"
+        elif r.compare == "equilibria":
+            ours_cell = (f'<td data-src="{_e(r.source)}">'
+                         + _equilibria((e["exact"] if "exact" in e else e["point"],
+                                        e["stability"]) for e in r.ours) + "</td>")
+        else:
+            ours_cell = value_cell(r.ours, r.source, math=True)
         body.append([f"<td>{_e(r.what)}</td>", f"<td>{_e(r.section)}</td>",
-                     f"<td class=quote>{_e(r.quote)}</td>", thesis_cell,
-                     value_cell(r.ours, r.source, math=True) if r.ours is not None
-                     else "<td>&mdash;</td>",
+                     f"<td class=quote>{_e(r.quote)}</td>", thesis_cell, ours_cell,
                      f'<td class="{cls}">{_e(r.status)}</td>',
                      f"<td>{_e(r.reason or ('no reason recorded' if cls == 'bad' else ''))}</td>"])
     n_ok = sum(r.agrees for r in rows)

@@ -115,23 +115,28 @@ def _compare_expr(thesis, ours, gain: str | None) -> str | None:
     return None
 
 
-def _conditions_agree(thesis, ours, sample: dict, n: int = 20000, seed: int = 0) -> bool:
-    """The two systems of strict inequalities hold at the same random points of ``sample``."""
+def _conditions_agree(thesis, ours, sample: dict, subs: dict | None = None, n: int = 20000,
+                      seed: int = 0) -> bool:
+    """The two systems of strict inequalities hold at the same random points of ``sample``
+    (``subs``: thesis symbol -> expression, put into the thesis's conditions)."""
     names = sorted(sample)
     symbols = [sp.Symbol(s) for s in names]
     rng = np.random.default_rng(seed)
     pts = [rng.uniform(lo, hi, n) for lo, hi in (sample[s] for s in names)]
 
-    def holds(conds):
+    replace = {sp.Symbol(k): parse(v) for k, v in (subs or {}).items()}
+
+    def holds(conds, put=None):
         ok = np.ones(n, bool)
         for text in conds:
-            rel = sp.sympify(text, locals={s: sp.Symbol(s) for s in names})
+            rel = parse(text)
+            rel = rel.xreplace(put) if put else rel
             f = sp.lambdify(symbols, rel.lhs - rel.rhs, "numpy")
             val = np.broadcast_to(f(*pts), (n,))
             ok &= (val > 0) if isinstance(rel, sp.StrictGreaterThan) else (val < 0) if \
                 isinstance(rel, sp.StrictLessThan) else (val >= 0)
         return ok
-    return bool(np.array_equal(holds(thesis), holds(ours)))
+    return bool(np.array_equal(holds(thesis, replace), holds(ours)))
 
 
 def compare(claim: dict, ours, context: dict) -> tuple:
@@ -161,7 +166,7 @@ def compare(claim: dict, ours, context: dict) -> tuple:
         ups = sorted({v for v in verdicts if v != "agrees"})
         return ("agrees" if not ups else "; ".join(ups)), thesis
     if kind == "conditions":
-        ok = _conditions_agree(thesis, ours, claim.get("sample") or {})
+        ok = _conditions_agree(thesis, ours, claim.get("sample") or {}, subs)
         return ("agrees (the same on 20,000 random samples)" if ok else "differs"), thesis
     if kind == "equilibria":
         want = []
