@@ -142,6 +142,11 @@ def test_generated_observer_controller_matches_python_in_the_loop(obs, spec, tmp
     m = obs.init([-3.0, 0.0, 0.0])
     m2, _u, code = obs.step(m, [0.0, np.inf, 0.0])
     assert code == 1 and m2 is m
+    # the .casadi serialisation holds the estimate too, the same function as the C's
+    import casadi
+    estimate = casadi.Function.load(str(result.files["casadi_estimate"]))
+    state, _u, _code = c.step(c.init([-2.0, 1.0, 0.5]), [-2.1, 1.2, 1.4])
+    assert np.max(np.abs(np.asarray(estimate(state)).ravel() - c.estimate(state))) < 1e-12
 
 
 @pytest.mark.parametrize("reduced", ["ekf", "luenberger"])

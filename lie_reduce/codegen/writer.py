@@ -159,8 +159,13 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     files["source"].write_text(source.substitute(subst))
     files["makefile"].write_text(MAKEFILE.substitute(subst))
     if config.serialise:
-        for role, f in (("casadi_step", functions.step), ("casadi_init", functions.init)):
-            path = out_dir / f"{name}_{role.split('_')[1]}.casadi"
+        # the same functions as the C, for CasADi users in other languages; an extra function
+        # (the observer's estimate) is saved beside step and init under its own role
+        serialised = [("casadi_step", functions.step), ("casadi_init", functions.init)]
+        for extra in getattr(functions, "extra_functions", ()):
+            serialised.append((f"casadi_{extra.name().rsplit('_', 1)[-1]}", extra))
+        for role, f in serialised:
+            path = out_dir / f"{name}_{role.split('_', 1)[1]}.casadi"
             f.save(str(path))
             files[role] = path
     return files
