@@ -40,7 +40,8 @@ from lie_reduce.groups import MatrixLieGroup, get_group
 #: Top-level fields. Blocks that later stages read are accepted and kept as plain data.
 CORE_FIELDS = ("name", "description", "group", "parameters", "system", "task", "chart",
                "output", "time", "projection")
-STAGE_BLOCKS = ("design", "uncertain", "study", "hardware", "observer", "codegen", "report")
+STAGE_BLOCKS = ("design", "uncertain", "study", "hardware", "observer", "codegen", "report",
+                "kbvs")
 KNOWN_FIELDS = CORE_FIELDS + STAGE_BLOCKS
 
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")

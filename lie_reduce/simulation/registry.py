@@ -15,10 +15,16 @@ import importlib
 __all__ = ["STUDY_KINDS", "DEFAULT_KINDS", "runner_for"]
 
 #: kind -> "module:function"
-STUDY_KINDS: dict[str, str] = {}
+STUDY_KINDS: dict[str, str] = {
+    "kbvs": "lie_reduce.kbvs.runner:run",         # kernel-based visual servoing trials (Ch. 6)
+    "kbvs_domain": "lie_reduce.kbvs.studies:run_domain",   # success rate against offset
+    "kbvs_sweep": "lie_reduce.kbvs.studies:run_sweep",     # against a kernel parameter
+}
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
-DEFAULT_KINDS: dict[str, str] = {}
+DEFAULT_KINDS: dict[str, str] = {
+    "trials": "kbvs",
+}
 
 
 def runner_for(name: str, entry) -> object | None:
