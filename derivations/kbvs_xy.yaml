@@ -19,6 +19,8 @@ task: 0.5 * dot(p, p) + (1 - e1.T @ R @ e1)
 study:
   trials: {kind: kbvs, kernels: default}
   thesis: {kind: kbvs, kernels: thesis}
+  # the thesis's kernels and its Jacobian of (6.7) as written, for an infinite image
+  literal: {kind: kbvs, kernels: thesis, jacobian: infinite}
   # beyond the thesis: success rate against the initial offset per DOF, and the width trade-off
   domain: {kind: kbvs_domain, trials: 4, offsets: {vx: [4, 8, 12, 16, 20], vy: [4, 8, 12, 16, 20]}}
   width: {kind: kbvs_sweep, parameter: sigma, values: [35, 50, 70, 90, 110], trials: 4,

@@ -5,6 +5,9 @@ name: kbvs_xyz
 description: >
   The camera translates in x, y and z (6.4.4): the vector fields of (6.7) and (6.10) added, the depth gain higher.
 group: SE3
+# px, the width of the default 2-D Gaussians: wider than on the natural texture of kbvs_xy,
+# because the object moves as a whole and sigma = 70 px loses it beyond about 8 cm of y offset
+parameters: {sigma: 130}
 system:
   inputs: {vx: [1, 0, 0, 0, 0, 0], vy: [0, 1, 0, 0, 0, 0], vz: [0, 0, 1, 0, 0, 0],
            wx: [0, 0, 0, 1, 0, 0], wy: [0, 0, 0, 0, 1, 0], wz: [0, 0, 0, 0, 0, 1]}
@@ -23,10 +26,10 @@ kbvs:
   dofs: [vx, vy, vz]
   initial: {position_cm: [8.74, 0.75]}      # the thesis's offsets (mean, std)
   kernels:
-    g_pp: {domain: image, k: "exp(-((w1 - 100)**2 + (w2 - 100)**2) / (2 * 70**2))"}
-    g_pm: {domain: image, k: "exp(-((w1 - 100)**2 + (w2 + 100)**2) / (2 * 70**2))"}
-    g_mp: {domain: image, k: "exp(-((w1 + 100)**2 + (w2 - 100)**2) / (2 * 70**2))"}
-    g_mm: {domain: image, k: "exp(-((w1 + 100)**2 + (w2 + 100)**2) / (2 * 70**2))"}
+    g_pp: {domain: image, k: "exp(-((w1 - 100)**2 + (w2 - 100)**2) / (2 * sigma**2))"}
+    g_pm: {domain: image, k: "exp(-((w1 - 100)**2 + (w2 + 100)**2) / (2 * sigma**2))"}
+    g_mp: {domain: image, k: "exp(-((w1 + 100)**2 + (w2 - 100)**2) / (2 * sigma**2))"}
+    g_mm: {domain: image, k: "exp(-((w1 + 100)**2 + (w2 + 100)**2) / (2 * sigma**2))"}
     k_x: {domain: image, k: "exp(-(w1 + 100)**2 / (2 * 70**2)) / (sqrt(2 * pi) * 70)"}
     k_y: {domain: image, k: "exp(-(w2 + 100)**2 / (2 * 70**2)) / (sqrt(2 * pi) * 70)"}
     k_z: {domain: fourier, k: "exp(-(v1**2 + v2**2) / 8)"}          # the thesis's, in bins

@@ -80,7 +80,7 @@ SMALL = {"camera": {"height": 96, "width": 128, "focal_px": 150},
     ("6.14", {"kernels": ["c2", "s2"], "dofs": ["wz"]}, (0, 0, 0, 0.1)),
 ])
 def test_each_controller_decreases_its_lyapunov_function(equation, term, start):
-    block = {**SMALL, "dofs": term["dofs"],
+    block = {**SMALL, "dofs": term["dofs"], "stop": {"position_cm": 1e-4, "roll_deg": 1e-4},
              "kernel_sets": {"default": [{**term, "rate": 0.3}]}}
     servo = Servo(read_experiment(block))
     g0 = np.eye(4)
@@ -92,8 +92,11 @@ def test_each_controller_decreases_its_lyapunov_function(equation, term, start):
     assert V[0] > 0
     assert np.all(np.diff(V) <= 1e-9 * V[0]), equation         # noise-free: never up
     assert V[-1] < 1e-3 * V[0], equation
-    assert t.position_cm[-1] < 0.1 * max(t.position_cm[0], 1e-9) + 1e-3
-    assert t.roll_deg[-1] < 0.1 * max(t.roll_deg[0], 1e-9) + 1e-3
+    if len(term["kernels"]) >= len(term["dofs"]):
+        assert t.position_cm[-1] < 0.1 * max(t.position_cm[0], 1e-9) + 1e-3
+        assert t.roll_deg[-1] < 0.1 * max(t.roll_deg[0], 1e-9) + 1e-3
+    # (6.7) with one kernel on two DOFs drives the one measurement to its goal value, i.e. the
+    # camera onto a curve through the goal, not to the goal: V is not positive definite
 
 
 def test_the_study_runs_through_simulate_and_saves_a_figure(tmp_path):
@@ -149,3 +152,31 @@ def test_bad_kbvs_input_is_a_one_line_error(tmp_path, capsys):
     assert main(["simulate", str(spec), "--study", "t"]) == 2
     err = capsys.readouterr().err
     assert "no kernel set 'nope'" in err and err.count("\n") == 1
+
+
+def test_the_domain_and_width_studies(tmp_path, capsys):
+    kernels = dict(SMALL["kernels"])
+    kernels["kx"] = {"domain": "image", "k": "exp(-(w1 + 15)**2 / (2 * width**2))"}
+    spec = tmp_path / "kbvs_sweep.yaml"
+    spec.write_text(
+        "name: kbvs_sweep\ngroup: SE3\nparameters: {width: 20}\n"
+        "system: {inputs: {vx: [1, 0, 0, 0, 0, 0]}}\ntask: 0.5 * dot(p, p)\n"
+        "study:\n  domain: {kind: kbvs_domain, trials: 1, offsets: {vx: [0.5, 30]}}\n"
+        "  width: {kind: kbvs_sweep, parameter: width, values: [12, 24], trials: 1}\n"
+        "  bad: {kind: kbvs_sweep, parameter: height, values: [1]}\n"
+        "kbvs:\n" + "".join(f"  {line}\n" for line in json.dumps({
+            **SMALL, "kernels": kernels, "dofs": ["vx"], "initial": {"position_cm": [0.8, 0.1]},
+            "stop": {"position_cm": 0.02}, "success": {"position_cm": 0.1},
+            "kernel_sets": {"default": [{"kernels": ["kx"], "dofs": ["vx"], "rate": 0.4}]}}
+        ).splitlines()))
+    assert main(["simulate", str(spec), "--study", "domain", "--json",
+                 "--save", str(tmp_path / "d.npz")]) == 0
+    cells = json.loads(capsys.readouterr().out)["cells"]
+    # 0.5 cm is inside the domain; 30 cm (300 px on a 128 px image) cannot be
+    assert [c["converged"] for c in cells] == [1, 0]
+    assert (tmp_path / "d.png").exists()
+    assert main(["simulate", str(spec), "--study", "width", "--json"]) == 0
+    cells = json.loads(capsys.readouterr().out)["cells"]
+    assert [c["value"] for c in cells] == [12.0, 24.0]
+    assert main(["simulate", str(spec), "--study", "bad"]) == 2
+    assert "parameter 'height' is not in the spec's parameters" in capsys.readouterr().err

@@ -30,10 +30,11 @@ from lie_reduce.kbvs.measure import FourierOptions, MeasurementModel
 from lie_reduce.kbvs.motion import DOFS, TRANSLATIONS
 from lie_reduce.kbvs.scene import load_scene
 
-__all__ = ["Experiment", "read_experiment", "Servo", "Trajectory", "start_pose", "pose_error"]
+__all__ = ["Experiment", "read_experiment", "Servo", "Trajectory", "start_pose", "pose_error",
+           "jacobian_mode"]
 
 FIELDS = ("camera", "scene", "noise", "brightness", "fourier", "kernels", "kernel_sets",
-          "dofs", "initial", "stop", "steps", "max_step", "success", "thesis")
+          "dofs", "initial", "stop", "steps", "max_step", "success", "thesis", "jacobian")
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +55,7 @@ class Experiment:
     max_step: dict = field(default_factory=dict)
     success: dict = field(default_factory=dict)
     thesis: dict = field(default_factory=dict)
+    jacobian: str = "finite"          # "infinite": without the border flux, as (6.4), (6.7)
 
     def scene(self):
         """The scene, blurred by the optics at this camera's pixel footprint."""
@@ -127,7 +129,15 @@ def read_experiment(block, parameters=None) -> Experiment:
                       steps=int(block.get("steps", 300)),
                       max_step=_mapping(block.get("max_step"), "max_step"),
                       success=_mapping(block.get("success"), "success"),
-                      thesis=_mapping(block.get("thesis"), "thesis"))
+                      thesis=_mapping(block.get("thesis"), "thesis"),
+                      jacobian=jacobian_mode(block.get("jacobian", "finite")))
+
+
+def jacobian_mode(value) -> str:
+    """``value`` checked: ``finite`` or ``infinite`` (see :class:`Experiment`)."""
+    if value not in ("finite", "infinite"):
+        raise ValueError(f"kbvs.jacobian: expected finite or infinite, got {value!r}")
+    return value
 
 
 def _hat(twist) -> np.ndarray:
@@ -190,7 +200,8 @@ class Servo:
         used = sorted({k for t in self.terms for k in t.kernels})
         asked = {k: tuple(d for t in self.terms if k in t.kernels for d in t.dofs) for k in used}
         self.model = MeasurementModel(experiment.camera, [experiment.kernels[k] for k in used],
-                                      asked, depth=self.scene.depth, fourier=experiment.fourier)
+                                      asked, depth=self.scene.depth, fourier=experiment.fourier,
+                                      finite_image=experiment.jacobian == "finite")
         goal = self.frame(np.eye(4), np.random.default_rng([seed, 2 ** 31]), brightness=1.0)
         xi0, J0 = self.model.measure(goal)
         self.controller = GradientController(self.terms, self.model.names, self.model.dofs,
@@ -231,7 +242,12 @@ class Servo:
             rot.append(r_deg)
             dof_err.append(np.concatenate([100 * g[:3, 3],
                                            [np.degrees(np.arctan2(g[1, 0], g[0, 0]))]]))
-            xi, J = self.model.measure(self.frame(g, rng))
+            try:
+                image = self.frame(g, rng)
+            except ValueError:      # the camera has left the scene: a failed trial
+                lyap.append(np.full(len(self.terms), np.nan))
+                break
+            xi, J = self.model.measure(image)
             u, V, estimate = self.controller(xi, J)
             lyap.append(V)
             within = np.all(np.abs(estimate) * self._estimate_units <= self._estimate_tol)

@@ -66,11 +66,12 @@ class MeasurementModel:
     """Measurements of ``kernels`` and their derivatives along the DOFs ``asked[name]``.
 
     ``depth`` is the scene depth at the goal (metres), which sets the image fields of
-    translations; ``fourier`` the :class:`FourierOptions` for FFT kernels.
+    translations; ``fourier`` the :class:`FourierOptions` for FFT kernels; ``finite_image``
+    False leaves out the flux through the image border, as (6.4) and (6.7) do.
     """
 
     def __init__(self, camera, kernels, asked: dict, *, depth: float,
-                 fourier: FourierOptions = FourierOptions()):
+                 fourier: FourierOptions = FourierOptions(), finite_image: bool = True):
         self.camera = camera
         self.kernels = list(kernels)
         self.names = [k.name for k in self.kernels]
@@ -91,7 +92,8 @@ class MeasurementModel:
                 for d in want:
                     L1, L2, div = image_field(d, w1, w2, focal=camera.focal, depth=depth)
                     weights = K1 * L1 + K2 * L2 + K * div
-                    _subtract_boundary_flux(weights, kernel, d, camera, depth)
+                    if finite_image:
+                        _subtract_boundary_flux(weights, kernel, d, camera, depth)
                     self.rows.append((k, self.dofs.index(d), "image", weights))
             else:
                 plus = sample(kernel, v1, v2)

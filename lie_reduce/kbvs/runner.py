@@ -5,9 +5,11 @@
     study:
       trials: {kind: kbvs, kernels: default, trials: 10}
       thesis: {kind: kbvs, kernels: thesis}
+      literal: {kind: kbvs, kernels: thesis, jacobian: infinite}
 
 ``kernels`` names a kernel set of ``kbvs.kernel_sets``; ``trials`` the number of random starts
-(``--runs`` overrides it); the seed (``--seed``) fixes the starts and the pixel noise. With
+(``--runs`` overrides it); ``jacobian: infinite`` drops the flux through the image border
+from the Jacobians, as (6.4) and (6.7) are written; the seed (``--seed``) fixes the starts and the pixel noise. With
 ``--save F.npz`` the trajectories are written there and the figure of the Lyapunov functions
 and errors against time (as Figures 6.3 to 6.11) next to it as ``F.png``.
 
@@ -20,17 +22,17 @@ Example
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from lie_reduce.errors import SpecError
-from lie_reduce.kbvs.experiment import Servo, read_experiment, start_pose
+from lie_reduce.kbvs.experiment import Servo, jacobian_mode, read_experiment, start_pose
 
 __all__ = ["run", "KbvsResult", "summarise"]
 
-STUDY_FIELDS = ("kind", "kernels", "trials")
+STUDY_FIELDS = ("kind", "kernels", "trials", "jacobian")
 
 
 def summarise(values) -> dict:
@@ -107,6 +109,8 @@ def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None) -> Kb
                         file=spec.file, field="kbvs")
     try:
         experiment = read_experiment(spec.blocks["kbvs"], spec.parameters)
+        if "jacobian" in entry:
+            experiment = replace(experiment, jacobian=jacobian_mode(entry["jacobian"]))
         kernel_set = str(entry.get("kernels", "default"))
         trials = int(runs if runs is not None else entry.get("trials", 10))
         started = time.perf_counter()
