@@ -22,12 +22,16 @@ STUDY_KINDS: dict[str, str] = {
     "deadbeat": "lie_reduce.observers.deadbeat_study:run_deadbeat",
     "asymptotic": "lie_reduce.observers.asymptotic_study:run_asymptotic",
     "generated": "lie_reduce.observers.asymptotic_study:run_generated",
+    "kbvs": "lie_reduce.kbvs.runner:run",         # kernel-based visual servoing trials (Ch. 6)
+    "kbvs_domain": "lie_reduce.kbvs.studies:run_domain",   # success rate against offset
+    "kbvs_sweep": "lie_reduce.kbvs.studies:run_sweep",     # against a kernel parameter
 }
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
 DEFAULT_KINDS: dict[str, str] = {
     "deadbeat": "deadbeat", "figure4_3": "asymptotic", "figure4_4": "asymptotic",
     "observer_loop": "generated",
+    "trials": "kbvs",
 }
 
 
