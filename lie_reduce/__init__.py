@@ -1,7 +1,8 @@
 """lie_reduce: task-induced reduction and controller design for systems on Lie groups.
 
 The pipeline is a chain of plain stages, each a function of the one before:
-``load_spec -> check -> reduce -> design``, then ``codegen -> simulate -> report``.
+``load_spec -> check -> reduce -> design``, then ``codegen -> simulate -> report``;
+``servo`` runs the visual-servoing experiments of Part II.
 
 >>> import lie_reduce
 >>> spec = lie_reduce.load_spec("derivations/cart_circle.yaml")
@@ -18,4 +19,13 @@ from lie_reduce.spec import TaskSpec, load_spec, parse_spec
 
 __all__ = ["__version__", "CheckSummary", "Design", "GroupError", "LieReduceError",
            "Reduction", "ReportResult", "SpecError", "TaskSpec", "check", "design", "load_spec",
-           "parse_spec", "reduce", "report"]
+           "parse_spec", "reduce", "report", "servo"]
+
+
+def __getattr__(name: str):
+    # servo pulls in the imaging stack (scipy, scikit-image): loaded on first use only, so
+    # ``import lie_reduce`` stays quick for the other stages
+    if name == "servo":
+        from lie_reduce.kbvs.servo import servo
+        return servo
+    raise AttributeError(f"module 'lie_reduce' has no attribute {name!r}")

@@ -66,10 +66,11 @@ def _parser() -> argparse.ArgumentParser:
                      help="override the design's observer")
     gen.add_argument("--json", action="store_true", help="print what was written as JSON")
     sim = commands.add_parser(
-        "simulate", help="run a study: the needle campaign in the loop with the generated C",
-        description="Run a study of the spec's 'study:' block (grid, kappa, kappa_redesign, "
-                    "figure3_4) with the generated controller in the loop on the simulated "
-                    "needle; reproducible for a seed, both cores used.")
+        "simulate", help="run a study of the spec: campaigns, observers, mechanics, servoing",
+        description="Run a study of the spec's 'study:' block: the needle campaigns (grid, "
+                    "kappa, kappa_redesign, figure3_4, ...) with the generated controller in the "
+                    "loop, the Chapter 4 observer studies, a mechanical system's random starts, "
+                    "visual-servoing trials; reproducible for a seed, both cores used.")
     sim.add_argument("spec", metavar="SPEC", help="task spec YAML file with design and study")
     sim.add_argument("--study", default=None,
                      help="study name (default: the first in the spec's study: block, else grid)")
@@ -77,6 +78,18 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     sim.add_argument("--save", metavar="FILE.npz", help="save the trajectories")
     sim.add_argument("--json", action="store_true", help="print one JSON document")
+    srv = commands.add_parser(
+        "servo", help="kernel-based visual servoing: one experiment set of 6.4 (Part II)",
+        description="Servo the simulated eye-in-hand camera of the spec's 'kbvs:' block to its "
+                    "goal view from random starts (drawn like the thesis's offsets), pixel noise "
+                    "on, with the spec's kernels or the thesis's own.")
+    srv.add_argument("spec", metavar="SPEC", help="task spec YAML file with a kbvs: block")
+    srv.add_argument("--trials", type=int, help="number of trials (default: the spec's, 10)")
+    srv.add_argument("--seed", type=int, default=0, help="starts and noise seed (default 0)")
+    srv.add_argument("--kernels", default="default",
+                     help="kernel set: default (the spec's) or thesis (the thesis's own)")
+    srv.add_argument("--save", metavar="FILE.npz", help="save the trajectories and a figure")
+    srv.add_argument("--json", action="store_true", help="print one JSON document")
     rep = commands.add_parser(
         "report", help="self-contained HTML reports of every stage, with the thesis's figures",
         description="Run reduce, design, codegen and each study of the spec's 'study:' block, "
@@ -184,6 +197,15 @@ def _cmd_simulate(args) -> int:
     return EXIT_OK
 
 
+def _cmd_servo(args) -> int:
+    if args.trials is not None and args.trials < 1:
+        raise LieReduceUsage("--trials must be at least 1")
+    result = lie_reduce.servo(args.spec, trials=args.trials, seed=args.seed,
+                              kernels=args.kernels, progress=_progress_bar(), save=args.save)
+    print(json.dumps(result.to_json(), indent=2) if args.json else result.summary())
+    return EXIT_OK
+
+
 def _report_progress(stream=sys.stderr):
     """Stage lines always; the runs of a study as one rewritten line on a terminal."""
     tty = stream.isatty()
@@ -217,7 +239,8 @@ class LieReduceUsage(LieReduceError, ValueError):
 
 
 COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design,
-            "codegen": _cmd_codegen, "simulate": _cmd_simulate, "report": _cmd_report}
+            "codegen": _cmd_codegen, "simulate": _cmd_simulate, "report": _cmd_report,
+            "servo": _cmd_servo}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -180,3 +180,19 @@ def test_the_domain_and_width_studies(tmp_path, capsys):
     assert [c["value"] for c in cells] == [12.0, 24.0]
     assert main(["simulate", str(spec), "--study", "bad"]) == 2
     assert "parameter 'height' is not in the spec's parameters" in capsys.readouterr().err
+
+
+def test_servo_command_keeps_the_contract_and_matches_the_study(capsys):
+    """``lie-reduce servo`` is the study kind ``kbvs`` with the chosen kernels: same trials."""
+    assert main(["servo", "derivations/kbvs_depth.yaml", "--trials", "1", "--seed", "4",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    for key in ("experiment", "trials", "converged", "initial_error", "final_error", "rows"):
+        assert key in doc
+    assert set(doc["final_error"]["position_cm"]) == {"mean", "std"} and doc["trials"] == 1
+    assert main(["simulate", "derivations/kbvs_depth.yaml", "--study", "trials", "--runs", "1",
+                 "--seed", "4", "--json"]) == 0
+    study = json.loads(capsys.readouterr().out)
+    assert study["rows"] == doc["rows"] and study["final_error"] == doc["final_error"]
+    assert main(["servo", "derivations/kbvs_depth.yaml", "--kernels", "nope"]) == 2
+    assert "no kernel set 'nope'" in capsys.readouterr().err
