@@ -146,7 +146,8 @@ def _run_study(path, name, entry, runs, seed, say, tmp: Path, seconds) -> StudyR
     except (LieReduceError, ValueError) as exc:
         return StudyRun(name, kind, None, None, None, error=str(exc).splitlines()[0])
     doc = result.to_json()
-    doc.pop("saved", None)            # a temporary path, not a result
+    for key in ("saved", "figure"):   # temporary paths, not results
+        doc.pop(key, None)
     arrays = {}
     if save.is_file():
         with np.load(save, allow_pickle=False) as data:
