@@ -44,8 +44,8 @@ def value_cell(value, src: str | None = None, math: bool = False) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return num_cell(value, src)
     attrs = f' data-src="{html.escape(src)}"' if src else ""
-    if value is None:
-        return f"<td{attrs}>&mdash;</td>"
+    if value is None:             # nothing to compare: the cell points nowhere
+        return "<td>&mdash;</td>"
     if isinstance(value, bool):
         return f"<td{attrs}>{'yes' if value else 'no'}</td>"
     if isinstance(value, str):
@@ -94,8 +94,11 @@ def doc_tables(doc: dict, root: str) -> str:
             columns = []
             for v in value.values():
                 columns += [c for c in v if c not in columns and not isinstance(v[c], dict)]
+            # an entry without a column (e.g. hardware: the tracker has no rate limit) gets
+            # an empty cell that points nowhere, not a number the JSON does not hold
             rows = [[f"<th>{html.escape(str(name))}</th>"]
-                    + [value_cell(entry.get(c), f"{src}.{name}.{c}") for c in columns]
+                    + [value_cell(entry[c], f"{src}.{name}.{c}") if c in entry else "<td></td>"
+                       for c in columns]
                     for name, entry in value.items()]
             parts.append(table([key, *columns], rows, caption=key, cls="wide"))
         elif isinstance(value, dict):
