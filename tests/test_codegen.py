@@ -38,7 +38,7 @@ pytestmark = pytest.mark.skipif(shutil.which("cc") is None and not os.environ.ge
 
 @functools.cache
 def planar():
-    return lie_reduce.design("derivations/needle_planar.yaml")
+    return lie_reduce.design("derivations/needle_planar.yaml", regions=False)  # not used here
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from needle_loop import insert
 
 @functools.cache
 def planar():
-    return lie_reduce.design("derivations/needle_planar.yaml")
+    return lie_reduce.design("derivations/needle_planar.yaml", regions=False)  # not used here
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -7,7 +7,7 @@ state feedback and observers (continuous and discretised) -> region of attractio
 Example
 -------
 >>> import lie_reduce
->>> d = lie_reduce.design("derivations/needle_planar.yaml")
+>>> d = lie_reduce.design("derivations/needle_planar.yaml", regions=False)  # no ROA: quick
 >>> d.linearization.relative_degree, d.linearization.coordinates
 (3, (x, sin(beta), kappa*sin(gamma)*cos(beta)))
 """
