@@ -2,7 +2,8 @@
 
 The pipeline is a chain of plain stages, each a function of the one before:
 ``load_spec -> check -> reduce -> design``, then ``codegen -> simulate -> report``;
-``servo`` runs the visual-servoing experiments of Part II.
+``servo`` runs the visual-servoing experiments of Part II, ``plan`` the needle's bevel-flip
+planner in its plane (4.5).
 
 >>> import lie_reduce
 >>> spec = lie_reduce.load_spec("derivations/cart_circle.yaml")
@@ -19,7 +20,7 @@ from lie_reduce.spec import TaskSpec, load_spec, parse_spec
 
 __all__ = ["__version__", "CheckSummary", "Design", "GroupError", "LieReduceError",
            "Reduction", "ReportResult", "SpecError", "TaskSpec", "check", "design", "load_spec",
-           "parse_spec", "reduce", "report", "servo"]
+           "parse_spec", "plan", "reduce", "report", "servo"]
 
 
 def __getattr__(name: str):
@@ -28,4 +29,7 @@ def __getattr__(name: str):
     if name == "servo":
         from lie_reduce.kbvs.servo import servo
         return servo
+    if name == "plan":     # the planner of 4.5, lie_reduce.planning.plan_spec
+        from lie_reduce.planning.api import plan_spec
+        return plan_spec
     raise AttributeError(f"module 'lie_reduce' has no attribute {name!r}")

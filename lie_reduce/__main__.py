@@ -90,6 +90,17 @@ def _parser() -> argparse.ArgumentParser:
                      help="kernel set: default (the spec's) or thesis (the thesis's own)")
     srv.add_argument("--save", metavar="FILE.npz", help="save the trajectories and a figure")
     srv.add_argument("--json", action="store_true", help="print one JSON document")
+    pln = commands.add_parser(
+        "plan", help="bevel-flip plan in the needle's plane to a target around obstacles (4.5)",
+        description="Plan, from the spec's 'planner:' block, the arcs and bevel flips that take "
+                    "the needle from its start to the target without entering an obstacle: "
+                    "stochastic motion roadmap (highest probability of success) or shortest "
+                    "path.")
+    pln.add_argument("spec", metavar="SPEC", help="task spec YAML file with a planner: block")
+    pln.add_argument("--method", choices=("roadmap", "shortest"),
+                     help="planner (default: the spec's, else roadmap)")
+    pln.add_argument("--save", metavar="FILE.png", help="save a figure of the plan")
+    pln.add_argument("--json", action="store_true", help="print one JSON document")
     rep = commands.add_parser(
         "report", help="self-contained HTML reports of every stage, with the thesis's figures",
         description="Run reduce, design, codegen and each study of the spec's 'study:' block, "
@@ -164,7 +175,7 @@ def _cmd_codegen(args) -> int:
     return EXIT_OK
 
 
-def _progress_bar(stream=sys.stderr):
+def _progress_bar(stream=sys.stderr, unit="runs"):
     """A one-line progress bar on a terminal; nothing when output is not a terminal."""
     if not stream.isatty():
         return None
@@ -172,7 +183,7 @@ def _progress_bar(stream=sys.stderr):
     def show(done: int, total: int) -> None:
         width = 30
         filled = width * done // max(total, 1)
-        stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs")
+        stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {unit}")
         if done >= total:
             stream.write("\n")
         stream.flush()
@@ -202,6 +213,13 @@ def _cmd_servo(args) -> int:
         raise LieReduceUsage("--trials must be at least 1")
     result = lie_reduce.servo(args.spec, trials=args.trials, seed=args.seed,
                               kernels=args.kernels, progress=_progress_bar(), save=args.save)
+    print(json.dumps(result.to_json(), indent=2) if args.json else result.summary())
+    return EXIT_OK
+
+
+def _cmd_plan(args) -> int:
+    result = lie_reduce.plan(args.spec, method=args.method, save=args.save,
+                             progress=_progress_bar(unit="roadmap transitions"))
     print(json.dumps(result.to_json(), indent=2) if args.json else result.summary())
     return EXIT_OK
 
@@ -240,7 +258,7 @@ class LieReduceUsage(LieReduceError, ValueError):
 
 COMMANDS = {"check": _cmd_check, "reduce": _cmd_reduce, "design": _cmd_design,
             "codegen": _cmd_codegen, "simulate": _cmd_simulate, "report": _cmd_report,
-            "servo": _cmd_servo}
+            "servo": _cmd_servo, "plan": _cmd_plan}
 
 
 def main(argv: list[str] | None = None) -> int:
