@@ -13,12 +13,13 @@ import yaml
 import lie_reduce
 from lie_reduce.__main__ import main
 from lie_reduce.errors import SpecError
-from lie_reduce.planning import PlanError, plan, read_scenario, trace
+from lie_reduce.planning import PlanError, next_bevel, plan, read_scenario, trace
 from lie_reduce.planning.roadmap import roadmap
 from lie_reduce.simulation import plant
 
 HERE = Path(__file__).parent / "planning"
 WALL = HERE / "wall.yaml"
+FIG45 = HERE / "fig45.yaml"
 HEADER = WALL.read_text().split("planner:")[0]
 
 
@@ -102,6 +103,18 @@ def test_shortest_is_fast_and_replans_from_any_state():
     assert again.length <= first.length - cut[0][1] + sc.flip_cost + 1e-6
 
 
+@pytest.mark.parametrize("method", ["shortest", "roadmap"])
+def test_figure_4_5_like_scenario(method):
+    # three obstacles, one of them not convex, between the entry and a 3 mm target; the
+    # roadmap at its default size (with 3000 nodes its policy misses: too coarse)
+    sc = read_scenario(FIG45)
+    p = plan(sc, method=method)
+    assert_executes(sc, p)
+    assert p.flips >= 2
+    bevel, probability = next_bevel(sc, sc.start, sc.bevel, 0.0, method=method)
+    assert bevel == p.bevel_now and probability == p.probability
+
+
 # -- unreachable targets ---------------------------------------------------------------------
 @pytest.mark.parametrize("method", ["shortest", "roadmap"])
 def test_enclosed_target_is_refused(method):
@@ -182,6 +195,19 @@ def test_roadmap_probability_falls_with_uncertainty_and_policy_is_plan():
         assert bevel == p.bevel_now and q == pytest.approx(p.probability)
         probabilities.append(p.probability)
     assert probabilities[1] < probabilities[0] - 0.1
+
+
+def test_roadmap_nearest_node_wraps_the_heading():
+    rm = roadmap(scenario())
+    rng = np.random.default_rng(0)
+    states = np.column_stack([rng.uniform(-40, 40, 200), rng.uniform(-5, 100, 200),
+                              rng.choice([-1, 1], 200) * rng.uniform(3.0, 3.3, 200)])
+    w = 1 / rm.sc.kappa
+    gap = np.angle(np.exp(1j * (states[:, None, 2] - rm.nodes[None, :, 2])))   # wrapped
+    brute = np.hypot(np.hypot(states[:, None, 0] - rm.nodes[None, :, 0],
+                              states[:, None, 1] - rm.nodes[None, :, 1]), w * gap)
+    found = rm.nearest(states)
+    np.testing.assert_allclose(brute[np.arange(200), found], brute.min(axis=1), rtol=1e-12)
 
 
 # -- the CLI -------------------------------------------------------------------------------

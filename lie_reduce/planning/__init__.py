@@ -5,12 +5,13 @@ so that arcs of radius 1/kappa reach a circular target around polygon obstacles.
   target, workspace, the exact collision tests ``collides`` and ``reached``);
 * :func:`plan`: one planner call from a state (y, z, alpha) and bevel, by ``shortest`` (A* on
   an arc lattice) or ``roadmap`` (the stochastic motion roadmap of Alterovitz et al.);
+* :func:`next_bevel`: only the bevel for the next interval (the roadmap's policy, cheap);
 * :func:`plan_spec`: the whole job for a spec (``lie_reduce.plan``, ``lie-reduce plan``);
 * :func:`~lie_reduce.planning.plots.plot_plan`: obstacles, target, planned and executed paths.
 """
 from lie_reduce.planning.api import PlanResult, plan_spec
-from lie_reduce.planning.plan import Plan, PlanError, plan, trace
+from lie_reduce.planning.plan import Plan, PlanError, next_bevel, plan, trace
 from lie_reduce.planning.scenario import METHODS, PLANNER_FIELDS, Scenario, read_scenario
 
-__all__ = ["METHODS", "PLANNER_FIELDS", "Plan", "PlanError", "PlanResult", "Scenario", "plan",
-           "plan_spec", "read_scenario", "trace"]
+__all__ = ["METHODS", "PLANNER_FIELDS", "Plan", "PlanError", "PlanResult", "Scenario",
+           "next_bevel", "plan", "plan_spec", "read_scenario", "trace"]

@@ -68,19 +68,24 @@ class Occupancy:
         grow = clearance + cell * np.sqrt(0.5)
         blocked = np.zeros(len(centres), dtype=bool)
         for poly in obstacles:
-            blocked |= PolygonPath(poly).contains_points(centres)
+            # only the centres in the polygon's box grown by the margin can be near it
+            lo, hi = poly.min(axis=0) - grow, poly.max(axis=0) + grow
+            box = np.flatnonzero(np.all((centres >= lo) & (centres <= hi), axis=1))
             edges = np.stack([poly, np.roll(poly, -1, axis=0)], axis=1)
-            near = np.zeros(len(centres), dtype=bool)
-            for chunk in range(0, len(centres), 20000):   # bounded memory
-                part = centres[chunk:chunk + 20000]
-                near[chunk:chunk + 20000] = point_segment_distance(part, edges).min(axis=1) < grow
-            blocked |= near
+            for chunk in range(0, len(box), 20000):   # bounded memory
+                part = box[chunk:chunk + 20000]
+                near = point_segment_distance(centres[part], edges).min(axis=1) < grow
+                blocked[part] |= near | PolygonPath(poly).contains_points(centres[part])
         self.free = ~blocked.reshape(ny, nz)
         # the cells cut by the workspace's far edges are partly outside: blocked
         if (y1 - self.y0) / cell < ny:
             self.free[-1, :] = False
         if (z1 - self.z0) / cell < nz:
             self.free[:, -1] = False
+        # a blocked border around the raster: any point outside maps onto it (one clip)
+        self._padded = np.zeros((ny + 2, nz + 2), dtype=bool)
+        self._padded[1:-1, 1:-1] = self.free
+        self._flat = self._padded.ravel()
 
     def cells(self, points):
         """Integer cell indices (N, 2) of points (N, 2) (may fall outside the raster)."""
@@ -89,9 +94,13 @@ class Occupancy:
 
     def blocked(self, points):
         """Boolean array: the point is in a blocked cell or outside the workspace."""
-        idx = self.cells(points).reshape(-1, 2)
-        ny, nz = self.free.shape
-        inside = (idx[:, 0] >= 0) & (idx[:, 0] < ny) & (idx[:, 1] >= 0) & (idx[:, 1] < nz)
-        out = np.ones(len(idx), dtype=bool)
-        out[inside] = ~self.free[idx[inside, 0], idx[inside, 1]]
-        return out.reshape(np.shape(points)[:-1])
+        p = np.asarray(points, dtype=float)
+        return self.blocked_yz(p[..., 0], p[..., 1])
+
+    def blocked_yz(self, y, z):
+        """:meth:`blocked` for coordinates given as two arrays of one shape."""
+        ny, nz = self._padded.shape
+        # +1: the padded border; clipping sends every outside point onto it
+        iy = np.clip(np.floor((y - self.y0) / self.cell) + 1, 0, ny - 1).astype(np.intp)
+        iz = np.clip(np.floor((z - self.z0) / self.cell) + 1, 0, nz - 1).astype(np.intp)
+        return ~self._flat[iy * nz + iz]

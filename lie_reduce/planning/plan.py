@@ -22,7 +22,7 @@ from lie_reduce.errors import LieReduceError
 from lie_reduce.planning.geometry import Occupancy, arc_end
 from lie_reduce.planning.scenario import METHODS
 
-__all__ = ["Plan", "PlanError", "plan", "trace", "occupancy"]
+__all__ = ["Plan", "PlanError", "plan", "next_bevel", "trace", "occupancy"]
 
 
 class PlanError(LieReduceError, ValueError):
@@ -169,6 +169,32 @@ def plan(sc, state=None, bevel=None, travelled=0.0, method=None) -> Plan:
                         f"{sc.nodes} nodes: probability 0); move the target or enlarge "
                         f"max_length")
     return _plan(sc, state, bevel, segments, probability, method)
+
+
+def next_bevel(sc, state, bevel, travelled=0.0, method=None) -> tuple:
+    """``(bevel, probability)`` for the next replan interval from ``state`` with ``bevel``:
+    ``plan(...).bevel_now`` and ``.probability`` without the rest of the plan. For the roadmap
+    only the policy is queried (tens of ms instead of a whole nominal path); for shortest it
+    is a full plan. Raises :class:`PlanError` like :func:`plan`."""
+    method = method or sc.method
+    if method != "roadmap":
+        p = plan(sc, state, bevel, travelled, method)
+        return p.bevel_now, p.probability
+    state = tuple(float(v) for v in state)
+    if sc.reached(state[:2]):
+        return int(bevel), 1.0
+    remaining = sc.max_length - float(travelled)
+    if remaining <= 0:
+        raise PlanError(f"planner: no insertion left at {_where(state)} (max_length "
+                        f"{sc.max_length:g} mm); enlarge max_length")
+    _check_reachable(sc, state, remaining)
+    from lie_reduce.planning.roadmap import roadmap
+    best, probability = roadmap(sc).action(state, int(bevel), travelled)
+    if probability <= 0:
+        raise PlanError(f"planner: no path from {_where(state)} to the target within "
+                        f"max_length {sc.max_length:g} mm avoiding the obstacles (roadmap: "
+                        f"probability 0); move the target or enlarge max_length")
+    return best, probability
 
 
 def _plan(sc, state, bevel, segments, probability, method) -> Plan:

@@ -1,18 +1,20 @@
 """The stochastic motion roadmap (Alterovitz, Simeon and Goldberg, RSS 2007; Alterovitz et al.,
 IJRR 2008) for the bevel-tip needle in its plane.
 
-Nodes are states (y, z, alpha) drawn uniformly in the free workspace (obstacles grown by the
-clearance). An action is the bevel used for the next ``replan_every`` mm (the same as now, or
+Nodes are states (y, z, alpha): 30 % drawn uniformly in the free workspace (obstacles grown
+by the clearance), the rest along random noisy insertions from the start, where the needle
+can be. An action is the bevel used for the next ``replan_every`` mm (the same as now, or
 flipped first). For each node and action, ``samples`` noisy outcomes are drawn: curvature
 kappa (1 + kappa_std n1) and a heading error heading_std n2 at the interval's start (n1, n2
 standard normal, the same draws for every node and action: common random numbers). An
 outcome whose arc enters the target before any obstacle is a success, one that hits an
 obstacle or leaves the workspace a failure, any other goes to the nearest node in
-(y, z, cos alpha / kappa, sin alpha / kappa): the transition probabilities are the fractions.
-Insertion is bounded, so the value is finite-horizon: V_k(i), the largest probability of
-reaching the target within k more intervals, by value iteration V_k = max_b (S_b + P_b V_{k-1})
-with sparse P_b (scipy). The policy at any state (not only a node) is the one-step look-ahead
-with the same outcome model, so a replanning call costs one small batch of arcs.
+(y, z, alpha / kappa): the transition probabilities are the fractions. Insertion is bounded,
+so the value is finite-horizon: V_k(i), the largest probability of reaching the target within
+k more intervals, by value iteration V_k = max_b (S_b + P_b V_{k-1}) with sparse P_b (scipy);
+the same with a discount breaks ties in favour of the sooner success. The policy at any
+state (not only a node) simulates the next two intervals with the same outcome model and
+then reads the values, so a replanning call costs a small batch of arcs (tens of ms).
 
 >>> import lie_reduce
 >>> from lie_reduce.planning import read_scenario
@@ -37,12 +39,18 @@ from lie_reduce.planning.geometry import arc_end
 __all__ = ["Roadmap", "roadmap"]
 
 CHUNK = 1024           # nodes per batch of transitions (bounded memory)
-QUERY_FACTOR = 4       # the look-ahead at a state draws this many times more outcomes
-LOOKAHEAD = 2          # intervals a query simulates exactly before the roadmap's values
-# an outcome's probability goes to its nearest node (the SMR's rule): averaging over more
-# neighbours blurs the values and underestimated the closed-loop success (0.69-0.76 against
+# the look-ahead at a query simulates this many intervals (draws per interval: these times
+# ``samples``) before it reads the roadmap's values, which near the target are coarse (a
+# node 2.6 mm behind the needle can still hit it). Three levels (2, 0.5, 0.25) did no better
+# than two over 40 noisy replanned runs of tests/planning/fig45.yaml (0.975 against 1.0) at
+# twice the cost of a query
+LOOKAHEAD_SAMPLES = (4, 1)
+DISCOUNT = 0.98        # per interval, for the tie-break between equal probabilities only
+TIE = 0.01             # probabilities this close count as equal
+# an outcome's probability goes to its nearest node (the SMR's rule): averaging over the 4
+# nearest blurred the values and underestimated the closed-loop success (0.69-0.76 against
 # 0.9-1.0 replanned over 40 noisy runs of tests/planning/wall.yaml), nearest converged on it
-NEIGHBOURS = 1
+WRAP_MARGIN = 1.0      # rad: nodes this near alpha = +-pi are repeated across the wrap
 UNIFORM_SHARE = 0.3    # nodes drawn uniformly in the free space; the rest along rollouts
 ROLLOUT_FLIP = 0.25    # flip probability per interval of the sampling rollouts
 ROLLOUT_HEADING_SPREAD = math.radians(10)   # start heading spread of the sampling rollouts
@@ -66,16 +74,17 @@ class Roadmap:
         self.count = max(2, int(math.ceil(self.step)) + 1)   # arc samples at most 1 mm apart
         rng = np.random.default_rng(sc.seed)
         self.nodes = self._sample_nodes(rng, sc.nodes)
-        self.tree = cKDTree(self._embed(self.nodes))
-        normals = rng.standard_normal((2, sc.samples))
-        self.noise = normals
-        self.query_noise = rng.standard_normal((2, sc.samples * QUERY_FACTOR))
+        self._build_tree()
+        self.noise = rng.standard_normal((2, sc.samples))
+        # the look-ahead's draws per level: many at the first interval, fewer deeper
+        self.lookahead_noise = [rng.standard_normal((2, max(2, int(sc.samples * f))))
+                                for f in LOOKAHEAD_SAMPLES]
         self.success, self.transitions = [], []
         for b in (1, -1):
             s, p = self._transitions(b, progress)
             self.success.append(s)
             self.transitions.append(p)
-        self.values = self._value_iteration()
+        self.values, self.discounted = self._value_iteration()
 
     # -- building -----------------------------------------------------------
     def _sample_nodes(self, rng, n):
@@ -123,9 +132,28 @@ class Roadmap:
         return states
 
     def _embed(self, states):
-        w = 1.0 / self.sc.kappa       # 1 rad of heading counts like 1/kappa mm of position
-        return np.column_stack([states[:, 0], states[:, 1], w * np.cos(states[:, 2]),
-                                w * np.sin(states[:, 2])])
+        """(y, z, w alpha) with alpha wrapped to [-pi, pi): 1 rad of heading counts like
+        w = 1/kappa mm of position (the distance at which a heading error of 1 rad moves
+        the tip by about as much)."""
+        alpha = np.mod(states[:, 2] + math.pi, 2 * math.pi) - math.pi
+        return np.column_stack([states[:, 0], states[:, 1], alpha / self.sc.kappa])
+
+    def _build_tree(self):
+        # the nodes near alpha = +-pi again on the far side, so that the nearest node across
+        # the wrap is found by a plain 3-d tree (half the cost of a (cos, sin) 4-d one)
+        points = self._embed(self.nodes)
+        wrap = 2 * math.pi / self.sc.kappa
+        margin = WRAP_MARGIN / self.sc.kappa
+        high = np.flatnonzero(points[:, 2] > wrap / 2 - margin)
+        low = np.flatnonzero(points[:, 2] < -wrap / 2 + margin)
+        extra = np.concatenate([points[high] - (0, 0, wrap), points[low] + (0, 0, wrap)])
+        self._tree_index = np.concatenate([np.arange(len(points)), high, low])
+        self._tree = cKDTree(np.concatenate([points, extra]))
+
+    def nearest(self, states):
+        """Index of the nearest node of each of ``states`` (N, 3)."""
+        _, index = self._tree.query(self._embed(states))
+        return self._tree_index[index]
 
     def outcomes(self, states, bevel, noise, length=None):
         """Noisy outcomes of inserting ``length`` (default: the step) with ``bevel`` from each
@@ -134,21 +162,26 @@ class Roadmap:
         sc = self.sc
         length = self.step if length is None else length
         count = max(2, int(math.ceil(length)) + 1)
-        s = np.linspace(0.0, length, count)
+        s = np.linspace(0.0, length, count)[1:]
         kappa = np.maximum(sc.kappa * (1 + sc.uncertainty[0] * noise[0]), 0.0)   # (M,)
+        # the arcs from heading 0 (M, K), then turned by each start heading: trig on (N, M)
+        turn = bevel * kappa[:, None] * s
+        chord = s * np.sinc(turn / (2 * np.pi))
+        y_local, z_local = -chord * np.sin(turn / 2), chord * np.cos(turn / 2)
         alpha = states[:, 2:3] + sc.uncertainty[1] * noise[1]                     # (N, M)
-        y, z, a = arc_end(states[:, 0, None, None], states[:, 1, None, None],
-                          alpha[..., None], bevel * kappa[None, :, None], s[None, None, :])
-        points = np.stack([y, z], axis=-1)                                       # (N, M, K, 2)
-        blocked = self.occupancy.blocked(points[:, :, 1:])
-        inside = np.hypot(y[..., 1:] - sc.target_center[0],
-                          z[..., 1:] - sc.target_center[1]) <= sc.target_radius
+        ca, sa = np.cos(alpha)[..., None], np.sin(alpha)[..., None]
+        y = states[:, 0, None, None] + y_local * ca - z_local * sa              # (N, M, K)
+        z = states[:, 1, None, None] + y_local * sa + z_local * ca
+        blocked = self.occupancy.blocked_yz(y, z)
+        cy, cz = sc.target_center
+        inside = (y - cy) ** 2 + (z - cz) ** 2 <= sc.target_radius ** 2
         k = count - 1
-        first_block = np.where(blocked.any(-1), blocked.argmax(-1), k)
-        first_hit = np.where(inside.any(-1), inside.argmax(-1), k)
-        hit = inside.any(-1) & (first_hit < first_block)
-        failed = ~hit & blocked.any(-1)
-        ends = np.stack([y[..., -1], z[..., -1], a[..., -1]], axis=-1)
+        any_block, any_inside = blocked.any(-1), inside.any(-1)
+        first_block = np.where(any_block, blocked.argmax(-1), k)
+        first_hit = np.where(any_inside, inside.argmax(-1), k)
+        hit = any_inside & (first_hit < first_block)
+        failed = ~hit & any_block
+        ends = np.stack([y[..., -1], z[..., -1], alpha + turn[:, -1]], axis=-1)
         return hit, failed, ends
 
     def _transitions(self, bevel, progress):
@@ -162,25 +195,27 @@ class Roadmap:
             go = ~hit & ~failed
             idx = np.nonzero(go)
             if len(idx[0]):
-                _, nearest = self.tree.query(self._embed(ends[idx]), k=NEIGHBOURS)
-                nearest = nearest.reshape(len(idx[0]), -1)
-                rows.append(np.repeat(idx[0] + start, nearest.shape[1]))
-                cols.append(nearest.ravel())
+                rows.append(idx[0] + start)
+                cols.append(self.nearest(ends[idx]))
             if progress is not None:
                 progress(start + len(part) + (0 if bevel == 1 else n), 2 * n)
         rows = np.concatenate(rows) if rows else np.zeros(0, dtype=int)
         cols = np.concatenate(cols) if cols else np.zeros(0, dtype=int)
-        k = min(NEIGHBOURS, n)
-        p = sparse.csr_matrix((np.full(len(rows), 1.0 / (m * k)), (rows, cols)), shape=(n, n))
+        p = sparse.csr_matrix((np.full(len(rows), 1.0 / m), (rows, cols)), shape=(n, n))
         return success, p
 
     def _value_iteration(self):
+        """V_k (probability of success within k intervals) and, to break ties between equal
+        probabilities in favour of the sooner success, the same with DISCOUNT per interval."""
         n = len(self.nodes)
-        values = np.zeros((self.horizon + 1, n))
+        values, discounted = np.zeros((self.horizon + 1, n)), np.zeros((self.horizon + 1, n))
         for k in range(1, self.horizon + 1):
             values[k] = np.maximum(self.success[0] + self.transitions[0] @ values[k - 1],
                                    self.success[1] + self.transitions[1] @ values[k - 1])
-        return values
+            discounted[k] = np.maximum(
+                self.success[0] + DISCOUNT * (self.transitions[0] @ discounted[k - 1]),
+                self.success[1] + DISCOUNT * (self.transitions[1] @ discounted[k - 1]))
+        return values, discounted
 
     # -- queries --------------------------------------------------------------
     def _steps_left(self, travelled):
@@ -189,42 +224,53 @@ class Roadmap:
 
     def q_values(self, state, travelled=0.0):
         """Estimated success probability of each bevel (+1, -1) for the next interval from
-        ``state`` (y, z, alpha): the exact outcomes of the next :data:`LOOKAHEAD` intervals
-        (the noise model's draws), then the roadmap's values."""
-        steps, remaining = self._steps_left(travelled)
-        if len(self.nodes) == 0:
-            return {1: 0.0, -1: 0.0}
-        q = self._q(np.array([state], dtype=float), steps, remaining, LOOKAHEAD,
-                    self.query_noise)[0]
+        ``state`` (y, z, alpha): the outcomes of the next ``len(LOOKAHEAD_SAMPLES)``
+        intervals simulated (the noise model's draws), then the roadmap's values."""
+        q, _ = self._q_both(state, travelled)
         return {1: float(q[0]), -1: float(q[1])}
 
-    def _q(self, states, steps, remaining, depth, noise):
-        """(N, 2): success probability of bevel +1, -1 for the next interval from ``states``,
-        ``steps`` intervals (``remaining`` mm) left, then acting optimally."""
-        out = np.zeros((len(states), 2))
+    def _q_both(self, state, travelled):
+        steps, remaining = self._steps_left(travelled)
+        if len(self.nodes) == 0:
+            return np.zeros(2), np.zeros(2)
+        q, d = self._q(np.array([state], dtype=float), steps, remaining, 0)
+        return q[0], d[0]
+
+    def _q(self, states, steps, remaining, level):
+        """(N, 2) twice: success probability (and its discounted value) of bevel +1, -1 for
+        the next interval from ``states``, ``steps`` intervals (``remaining`` mm) left, then
+        acting by the policy."""
+        q, d = np.zeros((len(states), 2)), np.zeros((len(states), 2))
         if steps == 0 or len(states) == 0:
-            return out
+            return q, d
         length = min(self.step, remaining)
+        noise = self.lookahead_noise[level]
         for column, b in enumerate((1, -1)):
             hit, failed, ends = self.outcomes(states, b, noise, length)
-            value = hit.astype(float)
+            value, disc = hit.astype(float), hit.astype(float)
             go = ~hit & ~failed
             if go.any() and steps > 1:
-                if depth > 1:
-                    value[go] = self._q(ends[go], steps - 1, remaining - length, depth - 1,
-                                        self.noise).max(axis=1)
+                if level + 1 < len(self.lookahead_noise):
+                    q2, d2 = self._q(ends[go], steps - 1, remaining - length, level + 1)
+                    pick = _choose(q2, d2)
+                    rows = np.arange(len(pick))
+                    value[go], disc[go] = q2[rows, pick], DISCOUNT * d2[rows, pick]
                 else:
-                    later = self.values[min(steps - 1, self.horizon)]
-                    _, nearest = self.tree.query(self._embed(ends[go]), k=NEIGHBOURS)
-                    value[go] = later[nearest.reshape(int(go.sum()), -1)].mean(axis=1)
-            out[:, column] = value.mean(axis=1)
-        return out
+                    node = self.nearest(ends[go])
+                    k = min(steps - 1, self.horizon)
+                    value[go] = self.values[k][node]
+                    disc[go] = DISCOUNT * self.discounted[k][node]
+            q[:, column], d[:, column] = value.mean(axis=1), disc.mean(axis=1)
+        return q, d
 
     def action(self, state, bevel, travelled=0.0):
-        """``(bevel to use next, its success probability)``; no flip unless it is better."""
-        q = self.q_values(state, travelled)
-        best = bevel if q[bevel] >= q[-bevel] - 1e-12 else -bevel
-        return best, q[best]
+        """``(bevel to use next, its success probability)``: the most probable; within
+        :data:`TIE` of each other the sooner success; no flip if that is still a tie."""
+        q, d = self._q_both(state, travelled)
+        order = (0, 1) if bevel == 1 else (1, 0)        # the current bevel first
+        pick = order[_choose(q[list(order)][None], d[list(order)][None])[0]]
+        best = 1 if pick == 0 else -1
+        return best, float(q[pick])
 
     def most_likely(self, state, bevel, travelled=0.0):
         """Follow the policy on the nominal model: ``(segments, probability at state)``.
@@ -269,3 +315,12 @@ class Roadmap:
             else:
                 merged.append((b, length))
         return merged, (0.0 if probability is None else probability)
+
+
+def _choose(q, d):
+    """Column (0 or 1) per row of the better action: higher probability, and within TIE the
+    higher discounted value (the sooner success); column 0 when both tie."""
+    close = np.abs(q[:, 0] - q[:, 1]) <= TIE
+    by_probability = np.where(q[:, 1] > q[:, 0], 1, 0)
+    by_discount = np.where(d[:, 1] > d[:, 0] + 1e-12, 1, 0)
+    return np.where(close, by_discount, by_probability)

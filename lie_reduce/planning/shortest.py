@@ -25,10 +25,11 @@ MAX_EXPANSIONS = 200_000
 TWO_PI = 2 * math.pi
 
 
-def search(sc, occupancy, state, bevel, remaining):
+def search(sc, occupancy, state, bevel, remaining, guided=True):
     """Cheapest arc sequence to the target: ``(segments, nodes_expanded)`` or ``(None, n)``.
 
-    ``segments`` is a list of (bevel, length); ``remaining`` the insertion left (mm).
+    ``segments`` is a list of (bevel, length); ``remaining`` the insertion left (mm);
+    ``guided=False`` drops the heuristic (Dijkstra: the benchmark's baseline).
     ``(None, n)`` means the lattice has no path; ``(None, -n)`` that the search stopped at
     :data:`MAX_EXPANSIONS`.
     """
@@ -52,7 +53,7 @@ def search(sc, occupancy, state, bevel, remaining):
         return shapes[key]
 
     def heuristic(y, z):
-        return max(0.0, math.hypot(y - cy, z - cz) - radius)
+        return max(0.0, math.hypot(y - cy, z - cz) - radius) if guided else 0.0
 
     # node arrays: parent, bevel used to reach it, length of its last arc
     parents, bevels, lengths = [-1], [bevel], [0.0]
