@@ -11,10 +11,14 @@ arcs of radius 1/kappa, solved here in closed form.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.path import Path as PolygonPath
 
 __all__ = ["arc_points", "arc_end", "point_segment_distance", "Occupancy"]
+
+MAX_CELLS = 4_000_000
 
 
 def arc_end(y, z, alpha, curvature, length):
@@ -59,7 +63,10 @@ class Occupancy:
 
     def __init__(self, obstacles, workspace, clearance: float, cell: float = 0.5):
         (self.y0, y1), (self.z0, z1) = workspace
-        self.cell = float(cell)
+        # coarser cells for a huge workspace: the raster stays at most MAX_CELLS (still
+        # conservative: the margin grows with the cell)
+        cell = max(float(cell), math.sqrt((y1 - self.y0) * (z1 - self.z0) / MAX_CELLS))
+        self.cell = cell
         ny = max(1, int(np.ceil((y1 - self.y0) / cell)))
         nz = max(1, int(np.ceil((z1 - self.z0) / cell)))
         cy = self.y0 + (np.arange(ny) + 0.5) * cell

@@ -118,8 +118,10 @@ def _check_reachable(sc, state, remaining):
     ny, nz = occ.free.shape
     centres_y = occ.y0 + (np.arange(ny) + 0.5) * occ.cell
     centres_z = occ.z0 + (np.arange(nz) + 0.5) * occ.cell
+    # the cells that touch the target circle
     in_target = (np.hypot(centres_y[:, None] - sc.target_center[0],
-                          centres_z[None, :] - sc.target_center[1]) <= sc.target_radius)
+                          centres_z[None, :] - sc.target_center[1])
+                 <= sc.target_radius + occ.cell * math.sqrt(0.5))
     target_labels = set(np.unique(labels[in_target & occ.free]).tolist())
     if not target_labels:
         raise PlanError(f"planner: the target lies within {sc.clearance:g} mm (clearance) of "

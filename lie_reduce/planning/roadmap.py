@@ -38,7 +38,7 @@ from lie_reduce.planning.geometry import arc_end
 
 __all__ = ["Roadmap", "roadmap"]
 
-CHUNK = 1024           # nodes per batch of transitions (bounded memory)
+CHUNK_POINTS = 400_000   # arc samples per batch of transitions (bounded memory)
 # the look-ahead at a query simulates this many intervals (draws per interval: these times
 # ``samples``) before it reads the roadmap's values, which near the target are coarse (a
 # node 2.6 mm behind the needle can still hit it). Three levels (2, 0.5, 0.25) did no better
@@ -188,8 +188,9 @@ class Roadmap:
         n, m = len(self.nodes), self.noise.shape[1]
         success = np.zeros(n)
         rows, cols = [], []
-        for start in range(0, n, CHUNK):
-            part = self.nodes[start:start + CHUNK]
+        chunk = max(1, CHUNK_POINTS // (m * self.count))    # bounded memory
+        for start in range(0, n, chunk):
+            part = self.nodes[start:start + chunk]
             hit, failed, ends = self.outcomes(part, bevel, self.noise)
             success[start:start + len(part)] = hit.mean(axis=1)
             go = ~hit & ~failed

@@ -42,6 +42,9 @@ PLANNER_FIELDS = ("method", "start", "bevel", "target", "obstacles", "workspace"
                   "replan_every", "max_length", "uncertainty", "clearance", "flip_cost",
                   "lattice_step", "nodes", "samples", "seed")
 UNCERTAINTY_FIELDS = ("kappa_std", "heading_std_deg")
+MAX_INTERVALS = 1000      # max_length / replan_every: the roadmap's horizon
+MIN_LATTICE_STEP = 0.5    # mm
+MAX_REPLAN_EVERY = 100.0  # mm: the roadmap samples each action's arc every 1 mm
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,10 +232,19 @@ class _Reader:
         if flip < 0:
             raise self.fail("flip_cost", "must be a number >= 0 (mm of insertion per flip)")
         out["flip_cost"] = flip
-        out["lattice_step"] = self.positive(block.get("lattice_step", out["replan_every"] / 2),
-                                            "lattice_step", "mm")
+        if out["replan_every"] > min(out["max_length"], MAX_REPLAN_EVERY):
+            raise self.fail("replan_every", f"must be at most max_length and at most "
+                                            f"{MAX_REPLAN_EVERY:g} mm")
+        if out["max_length"] / out["replan_every"] > MAX_INTERVALS:
+            raise self.fail("max_length", f"at most {MAX_INTERVALS} replan intervals: raise "
+                                          f"replan_every or lower max_length")
+        step = self.positive(block.get("lattice_step", out["replan_every"] / 2),
+                             "lattice_step", "mm")
+        if not MIN_LATTICE_STEP <= step <= out["max_length"]:
+            raise self.fail("lattice_step", f"must be from {MIN_LATTICE_STEP} mm to max_length")
+        out["lattice_step"] = step
         out["nodes"] = self.count(block.get("nodes", 10000), "nodes", 100, 1_000_000)
-        out["samples"] = self.count(block.get("samples", 16), "samples", 1, 1000)
+        out["samples"] = self.count(block.get("samples", 16), "samples", 1, 200)
         out["seed"] = self.count(block.get("seed", 0), "seed", 0, 2**32 - 1)
         sc = Scenario(**out)
         if sc.collides([sc.start[:2]])[0]:
