@@ -1,6 +1,7 @@
 """The bevel-flip planner in the nominal plane (issue 8): model, scenarios, both methods, CLI."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -105,9 +106,8 @@ def test_shortest_is_fast_and_replans_from_any_state():
 
 @pytest.mark.parametrize("method", ["shortest", "roadmap"])
 def test_figure_4_5_like_scenario(method):
-    # three obstacles, one of them not convex, between the entry and a 3 mm target; the
-    # roadmap at its default size (with 3000 nodes its policy misses: too coarse)
-    sc = read_scenario(FIG45)
+    # three obstacles, one of them not convex, between the entry and a 3 mm target
+    sc = dataclasses.replace(read_scenario(FIG45), nodes=5000)
     p = plan(sc, method=method)
     assert_executes(sc, p)
     assert p.flips >= 2

@@ -13,8 +13,9 @@ obstacle or leaves the workspace a failure, any other goes to the nearest node i
 so the value is finite-horizon: V_k(i), the largest probability of reaching the target within
 k more intervals, by value iteration V_k = max_b (S_b + P_b V_{k-1}) with sparse P_b (scipy);
 the same with a discount breaks ties in favour of the sooner success. The policy at any
-state (not only a node) simulates the next two intervals with the same outcome model and
-then reads the values, so a replanning call costs a small batch of arcs (tens of ms).
+state (not only a node) simulates the next three intervals with the same outcome model and
+then reads the values, so a replanning call costs a batch of a few thousand arcs (30-90 ms
+on the 2-core test machine).
 
 >>> import lie_reduce
 >>> from lie_reduce.planning import read_scenario
@@ -40,16 +41,18 @@ __all__ = ["Roadmap", "roadmap"]
 
 CHUNK_POINTS = 400_000   # arc samples per batch of transitions (bounded memory)
 # the look-ahead at a query simulates this many intervals (draws per interval: these times
-# ``samples``) before it reads the roadmap's values, which near the target are coarse (a
-# node 2.6 mm behind the needle can still hit it). Three levels (2, 0.5, 0.25) did no better
-# than two over 40 noisy replanned runs of tests/planning/fig45.yaml (0.975 against 1.0) at
-# twice the cost of a query
-LOOKAHEAD_SAMPLES = (4, 1)
+# ``samples``) before it reads the roadmap's values. The values are optimistic where nodes
+# are coarse (a node 2.6 mm behind the needle, or a few degrees off, can still hit), and the
+# max over actions exploits that: with two levels the policy curved too long past a wall and
+# missed. Over 100 noisy replanned runs (bench_planning.py, the roadmap's motion model):
+# tests/planning/fig45.yaml 95 % with (4, 1), 98 % with (2, 0.5), 100 % with (2, 0.5, 0.25);
+# tests/planning/wall.yaml at 10000 nodes 71 % with (2, 0.5), 98 % with (2, 0.5, 0.25)
+LOOKAHEAD_SAMPLES = (2, 0.5, 0.25)
 DISCOUNT = 0.98        # per interval, for the tie-break between equal probabilities only
 TIE = 0.01             # probabilities this close count as equal
-# an outcome's probability goes to its nearest node (the SMR's rule): averaging over the 4
-# nearest blurred the values and underestimated the closed-loop success (0.69-0.76 against
-# 0.9-1.0 replanned over 40 noisy runs of tests/planning/wall.yaml), nearest converged on it
+# an outcome's probability goes to its nearest node (the SMR's rule); sharing it among the 4
+# nearest did better on the wall (80 % against 71 %) and worse on fig45 (90 % against 98 %)
+NEIGHBOURS = 1
 WRAP_MARGIN = 1.0      # rad: nodes this near alpha = +-pi are repeated across the wrap
 UNIFORM_SHARE = 0.3    # nodes drawn uniformly in the free space; the rest along rollouts
 ROLLOUT_FLIP = 0.25    # flip probability per interval of the sampling rollouts
@@ -150,9 +153,9 @@ class Roadmap:
         self._tree_index = np.concatenate([np.arange(len(points)), high, low])
         self._tree = cKDTree(np.concatenate([points, extra]))
 
-    def nearest(self, states):
-        """Index of the nearest node of each of ``states`` (N, 3)."""
-        _, index = self._tree.query(self._embed(states))
+    def nearest(self, states, k=1):
+        """Index of the nearest node of each of ``states`` (N, 3); (N, k) for k > 1."""
+        _, index = self._tree.query(self._embed(states), k=k)
         return self._tree_index[index]
 
     def outcomes(self, states, bevel, noise, length=None):
@@ -196,13 +199,14 @@ class Roadmap:
             go = ~hit & ~failed
             idx = np.nonzero(go)
             if len(idx[0]):
-                rows.append(idx[0] + start)
-                cols.append(self.nearest(ends[idx]))
+                rows.append(np.repeat(idx[0] + start, NEIGHBOURS))
+                cols.append(self.nearest(ends[idx], NEIGHBOURS).ravel())
             if progress is not None:
                 progress(start + len(part) + (0 if bevel == 1 else n), 2 * n)
         rows = np.concatenate(rows) if rows else np.zeros(0, dtype=int)
         cols = np.concatenate(cols) if cols else np.zeros(0, dtype=int)
-        p = sparse.csr_matrix((np.full(len(rows), 1.0 / m), (rows, cols)), shape=(n, n))
+        p = sparse.csr_matrix((np.full(len(rows), 1.0 / (m * NEIGHBOURS)), (rows, cols)),
+                              shape=(n, n))
         return success, p
 
     def _value_iteration(self):
@@ -257,10 +261,10 @@ class Roadmap:
                     rows = np.arange(len(pick))
                     value[go], disc[go] = q2[rows, pick], DISCOUNT * d2[rows, pick]
                 else:
-                    node = self.nearest(ends[go])
+                    node = self.nearest(ends[go], NEIGHBOURS).reshape(int(go.sum()), -1)
                     k = min(steps - 1, self.horizon)
-                    value[go] = self.values[k][node]
-                    disc[go] = DISCOUNT * self.discounted[k][node]
+                    value[go] = self.values[k][node].mean(axis=1)
+                    disc[go] = DISCOUNT * self.discounted[k][node].mean(axis=1)
             q[:, column], d[:, column] = value.mean(axis=1), disc.mean(axis=1)
         return q, d
 

@@ -42,7 +42,8 @@ from lie_reduce.planning.shortest import search  # noqa: E402
 
 def noisy_run(sc, rng, choose):
     """One insertion under the motion model; ``choose(state, bevel, travelled, k)`` gives the
-    bevel of interval k. Returns 'reached', 'collided' or 'missed'."""
+    bevel of interval k. Returns 'reached', 'collided' (an obstacle), 'left' (the workspace)
+    or 'missed'."""
     state, bevel, travelled, k = sc.start, sc.bevel, 0.0, 0
     while travelled < sc.max_length - 1e-9:
         bevel = choose(state, bevel, travelled, k)
@@ -57,7 +58,7 @@ def noisy_run(sc, rng, choose):
         if hits.any() and (not bad.any() or hits.argmax() < bad.argmax()):
             return "reached"
         if bad.any():
-            return "collided"
+            return "collided" if sc.in_obstacle(points[bad]).any() else "left"
         state, travelled, k = (y[-1], z[-1], a[-1]), travelled + length, k + 1
     return "missed"
 
