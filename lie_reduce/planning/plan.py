@@ -137,7 +137,12 @@ def _check_reachable(sc, state, remaining):
 def plan(sc, state=None, bevel=None, travelled=0.0, method=None) -> Plan:
     """Plan from ``state`` = (y, z, alpha rad) with the current ``bevel`` after ``travelled``
     mm of insertion (defaults: the scenario's start, its bevel, 0); ``method`` None: the
-    scenario's. Raises :class:`PlanError` when the target cannot be reached."""
+    scenario's. Raises :class:`PlanError` when the target cannot be reached.
+
+    The roadmap's plan follows its policy on the nominal model to the target, one policy
+    query per interval (about 1 s in all on the 2-core test machine); a loop that replans
+    every interval and needs only the next bevel should call :func:`next_bevel` instead.
+    """
     state = tuple(float(v) for v in (sc.start if state is None else state))
     bevel = sc.bevel if bevel is None else int(bevel)
     if bevel not in (1, -1):

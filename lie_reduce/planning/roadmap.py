@@ -46,7 +46,8 @@ CHUNK_POINTS = 400_000   # arc samples per batch of transitions (bounded memory)
 # max over actions exploits that: with two levels the policy curved too long past a wall and
 # missed. Over 100 noisy replanned runs (bench_planning.py, the roadmap's motion model):
 # tests/planning/fig45.yaml 95 % with (4, 1), 98 % with (2, 0.5), 100 % with (2, 0.5, 0.25);
-# tests/planning/wall.yaml at 10000 nodes 71 % with (2, 0.5), 98 % with (2, 0.5, 0.25)
+# tests/planning/wall.yaml at 10000 nodes 71 % with (2, 0.5), 98 % with (2, 0.5, 0.25).
+# (2, 0.25, 0.125) costs half as much (99 % and 98 %, but one obstacle hit on fig45)
 LOOKAHEAD_SAMPLES = (2, 0.5, 0.25)
 DISCOUNT = 0.98        # per interval, for the tie-break between equal probabilities only
 TIE = 0.01             # probabilities this close count as equal
