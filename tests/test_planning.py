@@ -230,3 +230,16 @@ def test_cli_plan_bad_spec_exits_2(capsys, tmp_path):
     assert main(["plan", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "planner.target.radius: must be a positive number" in err
+
+
+def test_cli_plan_unreachable_exits_2_with_one_line(capsys, tmp_path):
+    enclosed = tmp_path / "enclosed.yaml"
+    ring = [[[-10, 60], [10, 60], [10, 62], [-10, 62]], [[-10, 78], [10, 78], [10, 80],
+            [-10, 80]], [[-10, 60], [-8, 60], [-8, 80], [-10, 80]],
+            [[8, 60], [10, 60], [10, 80], [8, 80]]]
+    enclosed.write_text(spec_text(start=[0, 0, 0], workspace=[[-40, 40], [-5, 100]],
+                                  target={"center": [0, 70], "radius": 3}, obstacles=ring,
+                                  method="shortest"))
+    assert main(["plan", str(enclosed)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the target is enclosed by obstacles" in err

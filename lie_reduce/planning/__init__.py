@@ -10,7 +10,7 @@ so that arcs of radius 1/kappa reach a circular target around polygon obstacles.
 * :func:`~lie_reduce.planning.plots.plot_plan`: obstacles, target, planned and executed paths.
 """
 from lie_reduce.planning.api import PlanResult, plan_spec
-from lie_reduce.planning.plan import Plan, PlanError, next_bevel, plan, trace
+from lie_reduce.planning.planner import Plan, PlanError, next_bevel, plan, trace
 from lie_reduce.planning.scenario import METHODS, PLANNER_FIELDS, Scenario, read_scenario
 
 __all__ = ["METHODS", "PLANNER_FIELDS", "Plan", "PlanError", "PlanResult", "Scenario",

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from lie_reduce.planning.plan import Plan, plan
+from lie_reduce.planning.planner import Plan, plan
 from lie_reduce.planning.scenario import Scenario, read_scenario
 
 __all__ = ["PlanResult", "plan_spec"]
