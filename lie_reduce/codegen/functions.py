@@ -4,7 +4,8 @@ One sample of :class:`~lie_reduce.design.reference.ReferenceController` (observe
 estimator saturation, input transform, input clip) is built as ONE CasADi ``Function``
 ``step(state, y) -> (state_next, u)`` from the same pieces the reference uses: its gains,
 covariances and EKF model (``ExtendedKalmanFilter._predict`` / ``_observe``, the Joseph
-update :func:`~lie_reduce.design.observers._joseph`), and the sympy expressions of the
+update of :func:`~lie_reduce.design.observers._joseph` with only the upper triangles of the
+symmetric products computed), and the sympy expressions of the
 feedback linearisation through :func:`lie_reduce.bridge.casadi_function`. The generated C
 calls this function; :class:`CasadiController` calls it from Python.
 
@@ -25,7 +26,7 @@ import casadi
 import numpy as np
 
 from lie_reduce.bridge import casadi_function
-from lie_reduce.design.observers import _joseph
+from lie_reduce.codegen.rewrite import cheapen
 from lie_reduce.design.reference import ReferenceController, bound_expressions
 
 __all__ = ["ControllerFunctions", "controller_functions", "bound_expressions",
@@ -34,6 +35,35 @@ __all__ = ["ControllerFunctions", "controller_functions", "bound_expressions",
 
 def _triangle_indices(n):
     return [(i, j) for i in range(n) for j in range(i, n)]
+
+
+def _congruence(M, P):
+    """``M P M^T`` for a symmetric ``P``: the upper triangle computed, the lower its mirror.
+
+    The same sums as the full product for the upper entries; the full product computes each
+    off-diagonal entry twice (and the reference averages the two, equal to rounding).
+    """
+    MP = casadi.mtimes(M, P)
+    n = M.shape[0]
+    out = casadi.SX(n, n)
+    for i, j in _triangle_indices(n):
+        out[i, j] = casadi.mtimes(MP[i, :], M[j, :].T)
+        out[j, i] = out[i, j]
+    return out
+
+
+def _joseph_symmetric(q, P, innovation, H, R):
+    """The Joseph-form update of :func:`~lie_reduce.design.observers._joseph`, symmetric.
+
+    ``(I - K H) P (I - K H)^T + K R K^T`` by :func:`_congruence` (upper triangles only), and
+    for one measurement the gain by one division (as LAPACK solves a 1 x 1 system).
+    """
+    S = casadi.mtimes(casadi.mtimes(H, P), H.T) + R
+    PHt = casadi.mtimes(P, H.T)
+    K = PHt / S if S.shape == (1, 1) else casadi.solve(S, PHt.T).T
+    IKH = casadi.DM.eye(P.shape[0]) - casadi.mtimes(K, H)
+    return (q + casadi.mtimes(K, innovation),
+            _congruence(IKH, P) + _congruence(K, R))
 
 
 @dataclass(frozen=True)
@@ -132,14 +162,9 @@ def controller_functions(design, observer: str | None = None, name: str | None =
             P[i, j] = state[n + idx]
             P[j, i] = state[n + idx]
         qp, A = ekf._predict(q, u_held)
-        Pp = casadi.mtimes(casadi.mtimes(A, P), A.T) + casadi.DM(ekf.Q)
+        Pp = _congruence(A, P) + casadi.DM(ekf.Q)
         yp, H = ekf._observe(qp)
-
-        def solve(S, B):  # one measurement: a division, as LAPACK does for 1 x 1
-            return B / S if S.shape == (1, 1) else casadi.solve(S, B)
-
-        qn, Pn = _joseph(qp, Pp, y - yp, H, casadi.DM(ekf.R), solve, casadi.DM.eye(n))
-        Pn = (Pn + Pn.T) / 2
+        qn, Pn = _joseph_symmetric(qp, Pp, y - yp, H, casadi.DM(ekf.R))
         th = qn[len(fl.state):]
         s = saturate(s_of_q(qn), th)
         u = control(s, qn, th)
@@ -172,8 +197,9 @@ def controller_functions(design, observer: str | None = None, name: str | None =
     # same operations on the same numbers, about half the trigonometric calls
     merged = casadi.cse(casadi.vertcat(state_next, u))
     state_next, u = merged[:n_state], merged[n_state]
-    step = casadi.Function(f"{prefix}_step", [state, y], [state_next, u],
-                           ["state", "meas"], ["state_next", "input"])
+    # tan as sin/cos and shared denominators as one reciprocal: fewer libm calls and divisions
+    step = cheapen(casadi.Function(f"{prefix}_step", [state, y], [state_next, u],
+                                   ["state", "meas"], ["state_next", "input"]))
     init = casadi.Function(f"{prefix}_init", [y0], [init_state], ["meas0"], ["state"])
     estimate_fn = casadi.Function(f"{prefix}_reduced_estimate", [state], [estimate], ["state"],
                                   ["q_hat"])

@@ -41,6 +41,20 @@ def _mark_parameters_used(text: str) -> str:
     return "".join(out)
 
 
+#: C99 fmin / fmax as expressions: glibc's x86-64 fmin is ``minsd`` (x < y ? x : y) with the
+#: NaN cases taken out (a NaN operand gives the other one), this is the same value in every
+#: case; gcc inlines it, where it keeps fmin as a libm call without -ffinite-math-only
+_MIN_MAX = {"return fmin(x, y);": "return (x < y || isnan(y)) ? x : y;  /* = fmin(x, y) */",
+            "return fmax(x, y);": "return (x > y || isnan(y)) ? x : y;  /* = fmax(x, y) */"}
+
+
+def _inline_min_max(text: str) -> str:
+    """CasADi's ``casadi_fmin`` / ``casadi_fmax`` helpers without the libm call (same values)."""
+    for call, inline in _MIN_MAX.items():
+        text = text.replace(call, inline)
+    return text
+
+
 def _floats(values) -> str:
     return ", ".join(f"{float(v):.6g}" for v in values)
 
@@ -145,7 +159,7 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
         gen.add(extra)
     gen.generate(str(out_dir) + "/")
     csrc = out_dir / f"{casadi_name}.c"
-    csrc.write_text(_mark_parameters_used(csrc.read_text()))
+    csrc.write_text(_inline_min_max(_mark_parameters_used(csrc.read_text())))
     subst = {"name": name, "NAME": name.upper(), "casadi": casadi_name,
              "observer": functions.observer, "n_meas": functions.n_meas,
              "n_state": functions.n_state, "n_input": functions.n_input,

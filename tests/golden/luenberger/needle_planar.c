@@ -6,11 +6,14 @@
 #include "needle_planar_casadi.h"
 
 static int needle_planar_all_finite(const double *x, int n) {
+  /* x - x is 0 for a finite x and NaN for an infinite or NaN one (IEEE 754; never
+   * compile with -ffinite-math-only), so one test at the end covers every entry; two
+   * entries per turn halve the loop's overhead */
+  double zero = 0.0;
   int i;
-  for (i = 0; i < n; ++i) {
-    if (!isfinite(x[i])) return 0;
-  }
-  return 1;
+  for (i = 0; i + 1 < n; i += 2) zero += (x[i] - x[i]) + (x[i + 1] - x[i + 1]);
+  if (i < n) zero += x[i] - x[i];
+  return zero == 0.0;
 }
 
 void needle_planar_init(double state[NEEDLE_PLANAR_N_STATE], const double meas0[NEEDLE_PLANAR_N_MEAS]) {
