@@ -7,13 +7,18 @@ scalar (SX) :class:`casadi.Function` instead, then merges common subexpressions:
 * ``tan(x)`` becomes ``sin(x) / cos(x)``, so it shares the sine and cosine that the graph
   usually computes anyway (a model and its Jacobian both need them), and gcc fuses the pair
   into one ``sincos`` call;
-* divisions by one denominator used two or more times become one reciprocal and products;
-* a division by a constant becomes a product with the constant's reciprocal.
+* divisions by one denominator ``d`` used two or more times (counting ``x / sq(d)``, which
+  the derivative of tan gives) become one reciprocal ``r = 1/d`` and products (``x * r``,
+  ``x * sq(r)``): a division costs a dozen or more cycles, a product four;
+* a division by a nonzero constant becomes a product with the constant's reciprocal.
 
 Each rewrite changes a result by at most a few units in the last place (a product with a
 rounded reciprocal instead of a division); NaN and infinity propagate as before (``1/0`` is
-``inf``, ``x * inf`` is what ``x / 0`` was, up to the sign of ``0 * inf`` cases, which are NaN
-both ways). A function with an operation the rewriter does not know is returned unchanged.
+``inf`` and ``x * inf`` is what ``x / 0`` was; ``0/0`` and ``0 * inf`` are both NaN). Only
+where ``1/d`` or ``d^2`` leaves the range of normal doubles (``|d|`` beyond about 1e154 or
+below 1e-154) can the two differ by more (an overflow, underflow or subnormal on one side
+only): far outside the ranges a controller's divisors (variances, cosines) take. A function with an operation the rewriter does not know
+(or an MX function) is returned unchanged.
 
 Example
 -------
@@ -88,11 +93,6 @@ def _as_written():
         casadi.GlobalOptions.setSimplificationOnTheFly(simplify)
 
 
-def _product(x, y):
-    with _as_written():
-        return x * y
-
-
 def _rebuild(function, instructions, inputs, rewrite):
     """Evaluate ``instructions`` on SX ``inputs``; the outputs' nonzeros.
 
@@ -150,14 +150,17 @@ def _divisions(instructions):
         if op != casadi.OP_DIV:
             return None
         x, d, squared = value[operands[0]], *root(operands[1])
-        if value[operands[1]].is_constant():
-            d, squared = operands[1], False
-        elif uses[d] < 2:
+        divisor = value[operands[1]]
+        if divisor.is_constant():
+            if float(divisor) == 0.0:        # x / 0 stays: no 1/0 to fold
+                return None
+            return x * casadi.SX(1.0 / float(divisor))
+        if uses[d] < 2:
             return None
         if d not in reciprocal:
             reciprocal[d] = 1 / value[d]
         r = casadi.SX.unary(casadi.OP_SQ, reciprocal[d]) if squared else reciprocal[d]
-        return r if x.is_constant() and float(x) == 1.0 else _product(x, r)
+        return r if x.is_constant() and float(x) == 1.0 else x * r
     return rewrite
 
 
@@ -185,8 +188,8 @@ def _pass(function, rule):
     """One rewrite ``rule`` over the whole graph, then common subexpressions merged."""
     instructions = _graph(function)
     inputs = function.sx_in()
-    outputs = _rebuild(function, instructions, inputs, rule(instructions))
-    with _as_written():       # cse and Function rebuild nodes: keep the products
+    with _as_written():   # every other node as it was: the graph was simplified when built
+        outputs = _rebuild(function, instructions, inputs, rule(instructions))
         merged = casadi.cse([casadi.SX(function.sparsity_out(i), casadi.vertcat(*nz))
                              if nz else casadi.SX(function.sparsity_out(i))
                              for i, nz in enumerate(outputs)])

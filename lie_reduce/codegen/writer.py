@@ -11,6 +11,7 @@ import casadi
 
 from lie_reduce.codegen.config import CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import ControllerFunctions
+from lie_reduce.codegen.rewrite import cheapen
 from lie_reduce.codegen.templates import HEADER, MAKEFILE, SOURCE
 
 CASADI_OPTIONS = {"with_header": True, "casadi_int": "int", "casadi_real": "double",
@@ -152,11 +153,13 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     header, source = templates
     name = functions.name
     casadi_name = f"{name}_casadi"
+    # every path's functions (design, reduce, observer, mechanics) get the graph rewrites;
+    # the .casadi files below are these same functions
+    step, init = cheapen(functions.step), cheapen(functions.init)
+    extras = [cheapen(f) for f in getattr(functions, "extra_functions", ())]  # e.g. estimate
     gen = casadi.CodeGenerator(casadi_name, CASADI_OPTIONS)
-    gen.add(functions.step)
-    gen.add(functions.init)
-    for extra in getattr(functions, "extra_functions", ()):   # e.g. the observer's estimate
-        gen.add(extra)
+    for f in (step, init, *extras):
+        gen.add(f)
     gen.generate(str(out_dir) + "/")
     csrc = out_dir / f"{casadi_name}.c"
     csrc.write_text(_inline_min_max(_mark_parameters_used(csrc.read_text())))
@@ -175,8 +178,8 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     if config.serialise:
         # the same functions as the C, for CasADi users in other languages; an extra function
         # (the observer's estimate) is saved beside step and init under its own role
-        serialised = [("casadi_step", functions.step), ("casadi_init", functions.init)]
-        for extra in getattr(functions, "extra_functions", ()):
+        serialised = [("casadi_step", step), ("casadi_init", init)]
+        for extra in extras:
             serialised.append((f"casadi_{extra.name().rsplit('_', 1)[-1]}", extra))
         for role, f in serialised:
             path = out_dir / f"{name}_{role.split('_', 1)[1]}.casadi"

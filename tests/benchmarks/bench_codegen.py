@@ -12,6 +12,11 @@ controller re-seeded every 120 steps):
   from Python with a numpy state;
 * ``numpy``: :class:`~lie_reduce.design.reference.ReferenceController`, the numpy reference.
 
+Times are the thread's CPU time (``CLOCK_THREAD_CPUTIME_ID``, ``time.thread_time``), best of
+several passes: on a loaded machine wall time mostly measures the scheduler; on an idle one
+the two agree. With valgrind on PATH the table also has ``instr``: instructions per C ``step`` counted by
+callgrind (libm calls included), which the machine's load does not change.
+
 The table is for people (both observers); the LAST line is one JSON object
 ``{"c_ns_per_step", "casadi_python_ns_per_step", "numpy_ns_per_step"}`` for the design's
 observer (``--observer`` to choose). Targets (issue 5): C at most 250 ns per step for the
@@ -23,6 +28,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -56,7 +63,7 @@ int main(void) {
   long i, rep;
   int k;
   for (rep = 0; rep < 5; ++rep) {
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
     for (i = 0; i < STEPS; i += N_Y) {
       needle_planar_init(state, &Y[0]);
       for (k = 0; k < N_Y; ++k) {
@@ -64,7 +71,7 @@ int main(void) {
         sink += u[0];
       }
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
     {
       double ns = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / (double)STEPS;
       if (ns < best) best = ns;
@@ -107,6 +114,29 @@ def c_ns(result, ys, steps, build: Path) -> float:
     return float(out.split()[0])
 
 
+def c_instructions(result, ys, build: Path, passes=50):
+    """Instructions per step by callgrind over ``passes`` insertions; None without valgrind."""
+    if shutil.which("valgrind") is None:
+        return None
+    steps = passes * len(ys)
+    build = build / "callgrind"
+    build.mkdir(exist_ok=True)
+    (build / "measurements.h").write_text(
+        f"#define N_Y {len(ys)}\n#define STEPS {steps}L\nstatic const double Y[N_Y] = {{"
+        + ", ".join(repr(float(y)) for y in ys) + "};\n")
+    (build / "bench.c").write_text(DRIVER.replace("rep < 5", "rep < 1"))
+    exe = build / "bench"
+    subprocess.run([compiler(), *CFLAGS, f"-I{result.out_dir}", f"-I{build}",
+                    str(build / "bench.c"), *map(str, result.c_sources), "-lm", "-o", str(exe)],
+                   check=True)
+    out = build / "callgrind.out"
+    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                    "--toggle-collect=needle_planar_step", str(exe)], check=True,
+                   capture_output=True)
+    total = re.search(r"^(?:summary|totals):\s+(\d+)", out.read_text(), re.M)
+    return int(total.group(1)) / steps if total else None
+
+
 def python_ns(step, init, ys, seconds=1.0) -> float:
     """Best of 3 passes of at least ``seconds`` / 3 each, ns per step."""
     best = float("inf")
@@ -114,10 +144,10 @@ def python_ns(step, init, ys, seconds=1.0) -> float:
         n, start = 0, time.perf_counter()
         while time.perf_counter() - start < seconds / 3:
             memory = init(ys[0])
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             for y in ys:
                 memory = step(memory, y)
-            best = min(best, (time.perf_counter() - t0) / len(ys) * 1e9)
+            best = min(best, (time.thread_time() - t0) / len(ys) * 1e9)
             n += len(ys)
     return best
 
@@ -127,6 +157,7 @@ def bench(design, observer, steps, build):
     result = codegen(None, build / f"gen_{observer}", design=design, observer=observer)
     ys = measurements(design, observer)
     c = c_ns(result, ys, steps, build)
+    instructions = c_instructions(result, ys, build / f"gen_{observer}")
     f, finit = functions.step, functions.init
     ys = [float(y) for y in ys]
     # its most favourable use: the state stays a casadi.DM between calls, no conversion
@@ -136,7 +167,8 @@ def bench(design, observer, steps, build):
     # the compiled library through ctypes, for the record (the simulator's path)
     lib = load(result, build / f"lib_{observer}")
     ctypes_ns = python_ns(lambda st, y: lib.step(st, y)[0], lib.init, ys)
-    return {"c": c, "casadi_python": cas, "numpy": num, "ctypes": ctypes_ns}
+    return {"c": c, "casadi_python": cas, "numpy": num, "ctypes": ctypes_ns,
+            "instructions": instructions}
 
 
 def main(argv=None) -> int:
@@ -150,12 +182,14 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for observer in ("ekf", "luenberger"):
             rows[observer] = bench(design, observer, args.steps, Path(tmp))
-    print(f"{'observer':<11} {'C loop':>10} {'ctypes':>10} {'CasADi/Py':>11} {'numpy':>11} "
-          f"{'CasADi/C':>9}")
+    print(f"{'observer':<11} {'C loop':>10} {'instr':>6} {'ctypes':>10} {'CasADi/Py':>11} "
+          f"{'numpy':>11} {'CasADi/C':>9}")
     for observer, r in rows.items():
         mark = " *" if observer == main_observer else ""
-        print(f"{observer:<11} {r['c']:>8.1f}ns {r['ctypes']:>8.0f}ns {r['casadi_python']:>9.0f}ns "
-              f"{r['numpy']:>9.0f}ns {r['casadi_python'] / r['c']:>8.0f}x{mark}")
+        instr = "-" if r["instructions"] is None else f"{r['instructions']:.0f}"
+        print(f"{observer:<11} {r['c']:>8.1f}ns {instr:>6} {r['ctypes']:>8.0f}ns "
+              f"{r['casadi_python']:>9.0f}ns {r['numpy']:>9.0f}ns "
+              f"{r['casadi_python'] / r['c']:>8.0f}x{mark}")
     r = rows[main_observer]
     print(f"* the design's observer; targets: C <= {TARGET_C_NS:g} ns "
           f"({'met' if r['c'] <= TARGET_C_NS else 'NOT met'}), CasADi/Python >= "
