@@ -146,3 +146,27 @@ def test_a_non_finite_entry_anywhere_in_the_result_is_refused(tmp_path):
             state[i] = bad
             after, u, code = c.step(state, 0.3)
             assert code == 2 and np.array_equal(after, state, equal_nan=True), (i, bad)
+
+
+@pytest.mark.parametrize("m", [1, 2])
+def test_symmetric_joseph_update_is_the_references(m):
+    """The generated step's covariance algebra (upper triangles only) against the numpy
+    Joseph form of the design, for one measurement (a division) and for two (a solve)."""
+    from lie_reduce.codegen.functions import _congruence, _joseph_symmetric
+    from lie_reduce.design.observers import _joseph
+    rng = np.random.default_rng(5)
+    n = 4
+    L = rng.normal(size=(n, n))
+    P, A = L @ L.T + np.eye(n), rng.normal(size=(n, n))
+    H, R = rng.normal(size=(m, n)), np.diag(rng.uniform(0.1, 1.0, m))
+    q, innovation = rng.normal(size=(n, 1)), rng.normal(size=(m, 1))
+    Pp = A @ P @ A.T
+    q_ref, P_ref = _joseph(q, Pp, innovation, H, R, np.linalg.solve, np.eye(n))
+    Ps = casadi.SX.sym("P", n, n)
+    sym = casadi.Function("f", [Ps], [_congruence(casadi.DM(A), Ps)])
+    assert np.allclose(np.asarray(sym(P)), Pp, rtol=1e-13, atol=1e-13)
+    q_new, P_new = (np.asarray(casadi.evalf(v)) for v in _joseph_symmetric(
+        casadi.DM(q), casadi.DM(Pp), casadi.DM(innovation), casadi.DM(H), casadi.DM(R)))
+    assert np.allclose(q_new, q_ref, rtol=1e-12, atol=1e-12)
+    assert np.allclose(P_new, (P_ref + P_ref.T) / 2, rtol=1e-12, atol=1e-12)
+    assert np.array_equal(P_new, P_new.T)
