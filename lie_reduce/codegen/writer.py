@@ -11,6 +11,7 @@ import casadi
 
 from lie_reduce.codegen.config import CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import ControllerFunctions
+from lie_reduce.codegen.rewrite import cheapen
 from lie_reduce.codegen.templates import HEADER, MAKEFILE, SOURCE
 
 CASADI_OPTIONS = {"with_header": True, "casadi_int": "int", "casadi_real": "double",
@@ -39,6 +40,20 @@ def _mark_parameters_used(text: str) -> str:
         names = [re.findall(r"\w+", p)[-1] for p in m.group(2).split(",")]
         out.append("".join(f"  (void){n};" for n in names) + "\n")
     return "".join(out)
+
+
+#: C99 fmin / fmax as expressions: glibc's x86-64 fmin is ``minsd`` (x < y ? x : y) with the
+#: NaN cases taken out (a NaN operand gives the other one), this is the same value in every
+#: case; gcc inlines it, where it keeps fmin as a libm call without -ffinite-math-only
+_MIN_MAX = {"return fmin(x, y);": "return (x < y || isnan(y)) ? x : y;  /* = fmin(x, y) */",
+            "return fmax(x, y);": "return (x > y || isnan(y)) ? x : y;  /* = fmax(x, y) */"}
+
+
+def _inline_min_max(text: str) -> str:
+    """CasADi's ``casadi_fmin`` / ``casadi_fmax`` helpers without the libm call (same values)."""
+    for call, inline in _MIN_MAX.items():
+        text = text.replace(call, inline)
+    return text
 
 
 def _floats(values) -> str:
@@ -138,14 +153,16 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     header, source = templates
     name = functions.name
     casadi_name = f"{name}_casadi"
+    # every path's functions (design, reduce, observer, mechanics) get the graph rewrites;
+    # the .casadi files below are these same functions
+    step, init = cheapen(functions.step), cheapen(functions.init)
+    extras = [cheapen(f) for f in getattr(functions, "extra_functions", ())]  # e.g. estimate
     gen = casadi.CodeGenerator(casadi_name, CASADI_OPTIONS)
-    gen.add(functions.step)
-    gen.add(functions.init)
-    for extra in getattr(functions, "extra_functions", ()):   # e.g. the observer's estimate
-        gen.add(extra)
+    for f in (step, init, *extras):
+        gen.add(f)
     gen.generate(str(out_dir) + "/")
     csrc = out_dir / f"{casadi_name}.c"
-    csrc.write_text(_mark_parameters_used(csrc.read_text()))
+    csrc.write_text(_inline_min_max(_mark_parameters_used(csrc.read_text())))
     subst = {"name": name, "NAME": name.upper(), "casadi": casadi_name,
              "observer": functions.observer, "n_meas": functions.n_meas,
              "n_state": functions.n_state, "n_input": functions.n_input,
@@ -161,8 +178,8 @@ def _write_into(design, functions: ControllerFunctions, out_dir: Path,
     if config.serialise:
         # the same functions as the C, for CasADi users in other languages; an extra function
         # (the observer's estimate) is saved beside step and init under its own role
-        serialised = [("casadi_step", functions.step), ("casadi_init", functions.init)]
-        for extra in getattr(functions, "extra_functions", ()):
+        serialised = [("casadi_step", step), ("casadi_init", init)]
+        for extra in extras:
             serialised.append((f"casadi_{extra.name().rsplit('_', 1)[-1]}", extra))
         for role, f in serialised:
             path = out_dir / f"{name}_{role.split('_', 1)[1]}.casadi"
