@@ -58,6 +58,13 @@ class TrigPolynomials:
 
     def reduce(self, expr: sp.Expr) -> sp.Expr:
         """Normal form: reduced numerator over reduced denominator, common factors cancelled."""
+        if expr.is_polynomial():
+            # no fraction to bring together (most chart Jacobian entries): the same normal
+            # form without the two rational-function passes
+            return sp.cancel(self._reduce_polynomial(expr))
+        return self._reduce_rational(expr)
+
+    def _reduce_rational(self, expr: sp.Expr) -> sp.Expr:
         num, den = sp.fraction(sp.cancel(sp.together(expr)))
         return sp.cancel(self._reduce_polynomial(num) / self._reduce_polynomial(den))
 

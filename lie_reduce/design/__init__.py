@@ -153,7 +153,9 @@ def design(spec, regions: bool = True) -> Design:
         needle. Code generation and simulation need only the controller and pass False.
     """
     spec = as_spec(spec)
-    red = reduce(spec)
+    # the reduction's section, reconstruction and controller are not used here: computed
+    # when something (the report, render) asks for them
+    red = reduce(spec, deferred=True)
     options = read_options(spec)
     state, drift, name, field, h = _system(red)
     try:

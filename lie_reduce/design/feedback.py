@@ -17,6 +17,7 @@ Example
 """
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
 
 import sympy as sp
@@ -129,18 +130,48 @@ def _invert(s, state):
         if len(unknown) != 1:
             return None
         q = unknown[0]
+        equation = sp.Eq(expr.xreplace(known), target)
         try:
-            sols = sp.solve(sp.Eq(expr.xreplace(known), target), q)
+            # unchecked and unsimplified first: solve's own checks and simplification were
+            # most of the design's time; the branch taken is checked below, and simplified
+            # once at the end
+            sols = sp.solve(equation, q, check=False, simplify=False)
         except NotImplementedError:
             return None
-        # the branch that maps s = 0 (the task) to q = 0, where the chart is centred
-        at_zero = [sol for sol in sols
-                   if sp.simplify(sp.sympify(sol).subs({t: 0 for t in S}).subs(
-                       {p: 0 for p in state})) == 0]
-        if not at_zero:
+        branch = next((sol for sol in _at_zero(sols, S, state)
+                       if _solves(equation, q, sol, S)), None)
+        if branch is None:
+            try:    # the checked solve, as before: it may find what the fast one missed
+                branch = next(iter(_at_zero(sp.solve(equation, q), S, state)), None)
+            except NotImplementedError:
+                return None
+        if branch is None:
             return None
-        known[q] = at_zero[0]
+        known[q] = branch
     return tuple(sp.simplify(known[q]) for q in state) if len(known) == len(state) else None
+
+
+def _at_zero(sols, S, state) -> list:
+    """The solutions that map s = 0 (the task) to q = 0, where the chart is centred."""
+    return [sol for sol in sols
+            if sp.simplify(sp.sympify(sol).subs({t: 0 for t in S}).subs(
+                {p: 0 for p in state})) == 0]
+
+
+def _solves(equation, q, sol, S, points: int = 3) -> bool:
+    """``sol`` satisfies ``equation`` at ``points`` random points near s = 0 (where the branch
+    is defined), parameters positive: the check that drops spurious roots of an unchecked
+    solve. False when it cannot be evaluated there (then the checked solve decides)."""
+    residual = sp.sympify(equation.lhs - equation.rhs).xreplace({q: sol})
+    others = sorted(residual.free_symbols - set(S), key=str)
+    rng = random.Random(0)
+    for _ in range(points):
+        at = {t: sp.Rational(rng.randint(-300, 300), 1000) for t in S}
+        at.update({p: sp.Rational(rng.randint(500, 1500), 1000) for p in others})
+        value = residual.evalf(30, subs=at)
+        if not value.is_number or value.has(sp.nan, sp.zoo) or not abs(value) < 1e-20:
+            return False
+    return True
 
 
 def _zero_dynamics(s, state, drift, input_field, a, b):

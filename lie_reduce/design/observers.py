@@ -20,10 +20,11 @@ from dataclasses import dataclass, fields
 from typing import Mapping, Sequence
 
 import casadi
-from lie_reduce.design._control import control
 import numpy as np
 
 from lie_reduce.bridge import casadi_function
+from lie_reduce.design import _linear
+from lie_reduce.design._control import control
 
 __all__ = ["DiscreteModel", "FeedbackGain", "ObserverGains", "ExtendedKalmanFilter",
            "discretize", "state_feedback", "discrete_feedback", "luenberger_lqg",
@@ -101,7 +102,7 @@ def _mat(a) -> np.ndarray:
 
 
 def discretize(A, B, C, step: float) -> DiscreteModel:
-    """Zero-order-hold discretisation of ``(A, B, C)`` with python-control.
+    """Zero-order-hold discretisation of ``(A, B, C)`` (as ``control.c2d(..., "zoh")``).
 
     Examples
     --------
@@ -110,12 +111,14 @@ def discretize(A, B, C, step: float) -> DiscreteModel:
     ([[1.0, 0.5], [0.0, 1.0]], [0.125, 0.5])
     """
     A, B, C = _mat(A), _mat(B), _mat(C)
-    sys = control.c2d(control.ss(A, B, C, np.zeros((C.shape[0], B.shape[1]))), step, "zoh")
-    return DiscreteModel(np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), float(step))
+    Ad, Bd = _linear.zoh(A, B, step)
+    return DiscreteModel(Ad, Bd, np.array(C), float(step))
 
 
 def _place(A, B, poles) -> tuple[np.ndarray, str]:
     try:
+        if B.shape[1] == 1:     # what control.place computes, without importing control
+            return _linear.place_one_input(A, B, poles), "place"
         return np.asarray(control.place(A, B, poles)), "place"
     except ValueError:
         # scipy's place_poles refuses poles repeated more than rank(B) times; Ackermann's
@@ -216,10 +219,10 @@ def luenberger_lqg(A, C, noise_bound: float, step: float, process, G=None) -> Ob
         Qc = float(Qc.ravel()[0]) * np.eye(G.shape[1])
     var = noise_bound ** 2 / 3.0
     Rd = var * np.eye(C.shape[0])
-    L = np.asarray(control.lqe(A, G, C, Qc, Rd * step)[0])
+    L = _linear.lqe(A, G, C, Qc, Rd * step)
     model = discretize(A, np.zeros((n, 1)), C, step)
     Qd = _van_loan(A, G @ Qc @ G.T, step)
-    Ld = np.asarray(control.dlqe(model.Ad, np.eye(n), model.Cd, Qd, Rd)[0])
+    Ld = _linear.dlqe(model.Ad, np.eye(n), model.Cd, Qd, Rd)
     return ObserverGains(L, Ld, np.linalg.eigvals(A - L @ C),
                          np.linalg.eigvals(model.Ad - Ld @ model.Cd), float(var), Qc, Qd,
                          float(step))

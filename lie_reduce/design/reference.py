@@ -16,6 +16,7 @@ Then nu = -K_d s_sat and u = (nu - a(q)) / b(q) through the inverse maps, clippe
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import sympy as sp
@@ -40,11 +41,17 @@ def bound_expressions(fl, limit: float) -> list:
     triangular inverse, e.g. s3 / (kappa sqrt(1 - s2^2))). Code generation uses the same
     expressions, so the C and the reference saturate alike.
     """
-    S = fl.s_symbols
+    return list(_bound_expressions(tuple(fl.inverse), fl.s_symbols, limit))
+
+
+@lru_cache(maxsize=64)
+def _bound_expressions(inverse: tuple, S: tuple, limit: float) -> tuple:
+    # memoised: code generation asks for the bounds of the design it has just built the
+    # reference controller of (the same solves twice), and sympy's solve is slow
     out = []
     for j, s in enumerate(S):
         lo = hi = None
-        for q in fl.inverse:
+        for q in inverse:
             for atom in sp.preorder_traversal(q):
                 if isinstance(atom, (sp.asin, sp.acos)) and s in atom.args[0].free_symbols \
                         and not (atom.args[0].free_symbols & set(S[j + 1:])):
@@ -52,7 +59,7 @@ def bound_expressions(fl, limit: float) -> list:
                     if all(len(e) == 1 for e in ends):
                         lo, hi = ends[0][0], ends[1][0]
         out.append(None if lo is None else (lo, hi))
-    return out
+    return tuple(out)
 
 
 def _bounds(fl, limit: float, values: dict, theta=()) -> list:

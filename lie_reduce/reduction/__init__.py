@@ -16,6 +16,7 @@ k*r2 - r3
 """
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, replace
 
 import sympy as sp
@@ -34,6 +35,11 @@ from lie_reduce.reduction.subgroup import Subgroup, finite_invariance_error, tas
 from lie_reduce.spec import TaskSpec
 
 __all__ = ["Reduction", "reduce"]
+
+#: the parts of a Reduction that ``design`` does not use: ``reduce(spec, deferred=True)``
+#: derives them on first access (lie-reduce simulate never asks for them)
+_DEFERRED = ("subgroup", "section", "reconstruction", "task_reduced", "controller", "notes")
+_DEFERRED_LOCK = threading.RLock()
 
 
 @dataclass(frozen=True)
@@ -71,13 +77,42 @@ class Reduction:
             out["shape"] = self.shape.to_json()
         return out
 
+    @classmethod
+    def deferred(cls, spec, base, reduced, chart, later) -> "Reduction":
+        """A Reduction whose subgroup (with its finite check), section, reconstruction,
+        task_reduced, controller and notes are ``later()`` (a tuple in that order), computed
+        once, on first access of any of them."""
+        red = object.__new__(cls)
+        for name, value in (("spec", spec), ("base", base), ("reduced", reduced),
+                            ("chart", chart), ("shape", None), ("_later", later)):
+            object.__setattr__(red, name, value)
+        return red
 
-def reduce(spec) -> Reduction:
+    def __getattr__(self, name):
+        # reached only for an attribute not set: a deferred part not computed yet
+        later = self.__dict__.get("_later")
+        if name not in _DEFERRED or later is None:
+            raise AttributeError(f"'Reduction' object has no attribute {name!r}")
+        with _DEFERRED_LOCK:
+            if name not in self.__dict__:
+                for key, value in zip(_DEFERRED, later()):
+                    object.__setattr__(self, key, value)
+                object.__delattr__(self, "_later")
+        return self.__dict__[name]
+
+
+def reduce(spec, deferred: bool = False) -> Reduction:
     """Derive the task-induced reduction of a spec and a certified controller on B.
 
     Parameters
     ----------
     spec : TaskSpec, path or YAML text
+    deferred : bool
+        Derive the subgroup's finite check, the section, reconstruction, reduced task and
+        controller (and the notes about them) only when first asked for: ``design`` needs the
+        base space, the reduced fields and the chart only, and the rest is about half of the
+        planar needle's reduction. The results are the same; an error in a deferred part is
+        raised on that access.
 
     Returns
     -------
@@ -94,28 +129,19 @@ def reduce(spec) -> Reduction:
         # Lagrangian reduction first; the derived kinematics go through the rest (5.5)
         from lie_reduce.mechanics import mechanical_reduction
         return mechanical_reduction(spec, _reduce_task)
-    return _reduce_task(spec)
+    return _reduce_task(spec, deferred)
 
 
-def _reduce_task(spec: TaskSpec) -> Reduction:
+def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
     """The task reduction of a kinematic spec (the body of :func:`reduce`)."""
     group = spec.group
     params = tuple(spec.parameter_symbols().values())
     phi = spec.task_sympy()
-    notes = []
     H = task_subgroup(phi, group)
-    H = replace(H, finite_error=finite_invariance_error(phi, group, H,
-                                                        spec.parameter_values()))
-    if H.finite_error > 1e-8:
-        notes.append(f"warning: the finite check phi(exp(eta) g) = phi(g) fails by "
-                     f"{H.finite_error:.2e}; the algebra is invariant only infinitesimally")
     if H.dim == group.tangent_dim:
         raise SpecError(f"the task is constant: every element of {group.name} leaves it "
                         f"unchanged, so there is nothing to control; make phi depend on R or p",
                         file=spec.file, field="task")
-    if H.dim == 0:
-        notes.append(f"H is trivial: the task breaks every symmetry of {group.name}, so there "
-                     f"is no reduction; B is {group.name} itself in the coordinates below")
     env = spec.environment()
     projection = [e.to_sympy(env) for e in spec.projection] if spec.projection else None
     try:
@@ -124,21 +150,44 @@ def _reduce_task(spec: TaskSpec) -> Reduction:
         raise exc.located(file=spec.file) from None
     drift, inputs = spec.effective_system()
     reduced = reduce_fields(B, group, drift, inputs)
-    section = build_section(group, H, B)
-    if section is None:
-        notes.append("no closed-form section was found for these invariants; the reduced "
-                     "system and controller do not need one, the reconstruction does")
-    rec = reconstruction(group, H, B, section, reduced, drift, inputs) if section else None
-    phi_B = _reduced_task(phi, B, group, section)
-    gain, values = _gain_and_values(spec)
-    controller = _controller(spec, B, reduced, phi_B, gain, values, group, notes)
+
+    def later():
+        """H with its finite check, section, reconstruction, phi_B, controller, notes: what
+        design does not use."""
+        checked = replace(H, finite_error=finite_invariance_error(phi, group, H,
+                                                                  spec.parameter_values()))
+        late_notes = []
+        if checked.finite_error > 1e-8:
+            late_notes.append(f"warning: the finite check phi(exp(eta) g) = phi(g) fails by "
+                              f"{checked.finite_error:.2e}; the algebra is invariant only "
+                              f"infinitesimally")
+        if H.dim == 0:
+            late_notes.append(f"H is trivial: the task breaks every symmetry of {group.name}, "
+                              f"so there is no reduction; B is {group.name} itself in the "
+                              f"coordinates below")
+        section = build_section(group, H, B)
+        if section is None:
+            late_notes.append("no closed-form section was found for these invariants; the "
+                              "reduced system and controller do not need one, the "
+                              "reconstruction does")
+        rec = reconstruction(group, H, B, section, reduced, drift, inputs) if section else None
+        phi_B = _reduced_task(phi, B, group, section)
+        gain, values = _gain_and_values(spec)
+        controller = _controller(spec, B, reduced, phi_B, gain, values, group, late_notes)
+        return checked, section, rec, phi_B, controller, tuple(late_notes)
+
+    if not deferred:
+        checked, section, rec, phi_B, controller, all_notes = later()
     chart = None
     if spec.chart is not None:
         try:
             chart = reduce_chart(group, spec.chart, drift, inputs, B.projection, params)
         except SpecError as exc:
             raise exc.located(file=spec.file, field="chart") from None
-    return Reduction(spec, H, B, section, reduced, rec, phi_B, controller, chart, tuple(notes))
+    if deferred:
+        return Reduction.deferred(spec, B, reduced, chart, later)
+    return Reduction(spec, checked, B, section, reduced, rec, phi_B, controller, chart,
+                     all_notes)
 
 
 def _controller(spec, B, reduced, phi_B, gain, values, group, notes):

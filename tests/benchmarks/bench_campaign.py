@@ -14,15 +14,24 @@ In one run:
   and run with ``input_output_response`` over the first ``--pc-runs`` runs of the grid with
   the same noise; the final x of each is checked against the C campaign.
 
+* ``command_s``: the wall time of the whole command ``lie-reduce simulate SPEC --study grid``
+  in a fresh interpreter (``python -m lie_reduce``, so the imports count, and the design is
+  derived again: nothing of it is cached on disk; the compiled C is, by then, in the
+  compile cache of :mod:`lie_reduce.simulation.native`), the median of ``--command-runs``,
+  with its user + system CPU seconds beside it (the C loop's two threads count twice there).
+
 The table is for people; the LAST line is one JSON object
-``{"study_wall_s", "python_control_s_per_run", "speedup"}`` (speedup = python-control's time
-per run over the C campaign's). Targets (issue 6): ``study_wall_s`` <= 0.5 s on 2 cores, at
-least 100 times faster than python-control. Not collected by pytest.
+``{"study_wall_s", "python_control_s_per_run", "speedup", "command_s"}`` (speedup =
+python-control's time per run over the C campaign's). Targets (issue 6): ``study_wall_s`` <=
+0.5 s on 2 cores, at least 100 times faster than python-control, ``command_s`` <= 5 s. Not
+collected by pytest.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -75,11 +84,29 @@ def python_control_loop(design, kappa, length):
     return run
 
 
+def whole_command(spec, runs: int):
+    """Wall and CPU seconds of ``lie-reduce simulate SPEC --study grid`` in new processes."""
+    walls, cpus = [], []
+    for _ in range(runs):
+        before = os.times()
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "lie_reduce", "simulate", str(spec), "--study",
+                        "grid"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        walls.append(time.perf_counter() - t)
+        after = os.times()
+        cpus.append(after.children_user - before.children_user
+                    + after.children_system - before.children_system)
+    order = np.argsort(walls)
+    middle = int(order[len(order) // 2])
+    return walls[middle], cpus[middle], walls
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", default=str(ROOT / "derivations/needle_planar.yaml"))
     ap.add_argument("--pc-runs", type=int, default=30)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--command-runs", type=int, default=3)
     args = ap.parse_args(argv)
 
     t = time.perf_counter()
@@ -117,8 +144,13 @@ def main(argv=None):
     c_per_run = study_wall / out["runs"]
     speedup = pc_per_run / c_per_run
     print(f"C campaign: {c_per_run * 1e6:.1f} us per run; speedup {speedup:.0f}x")
+    command_s, command_cpu, command_walls = whole_command(args.spec, args.command_runs)
+    print(f"whole command (lie-reduce simulate SPEC --study grid, new process): {command_s:.2f} s "
+          f"wall, {command_cpu:.2f} s CPU (median of {len(command_walls)}: "
+          f"{', '.join(f'{w:.2f}' for w in command_walls)}); load average "
+          f"{os.getloadavg()[0]:.1f}")
     print(json.dumps({"study_wall_s": study_wall, "python_control_s_per_run": pc_per_run,
-                      "speedup": speedup}))
+                      "speedup": speedup, "command_s": command_s}))
 
 
 if __name__ == "__main__":
