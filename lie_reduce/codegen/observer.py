@@ -57,10 +57,12 @@ class ObserverFunctions:
     state_layout: tuple
     planar: object                 # the planar controller's ControllerFunctions
     reference: object              # the CoupledObserver
+    flip: casadi.Function | None = None   # (state) -> state over a bevel flip (flip: block)
+    flip_map: object = None               # the verified BevelFlip
 
     @property
     def extra_functions(self) -> tuple:
-        return (self.estimate,)
+        return (self.estimate,) + ((self.flip,) if self.flip is not None else ())
 
 
 def memory_to_state(functions: ObserverFunctions, memory) -> np.ndarray:
@@ -122,8 +124,15 @@ def observer_functions(obs, name: str | None = None) -> ObserverFunctions:
     layout = tuple([f"planar: {s}" for s in planar.state_layout]
                    + [f"hbar[{nm}]" for nm in im.names]
                    + [f"r_used[{s}]" for s in obs.state_symbols])
-    return ObserverFunctions(name, f"coupled_{planar.observer}", init, step, estimate, n_meas,
-                             n_state, 1, layout, planar, obs)
+    functions = ObserverFunctions(name, f"coupled_{planar.observer}", init, step, estimate,
+                                  n_meas, n_state, 1, layout, planar, obs)
+    from lie_reduce.observers.flip import flip_state_function, read_flip
+    flip = read_flip(obs.spec, obs)
+    if flip is not None:
+        functions = replace(functions, flip=flip_state_function(functions, flip,
+                                                                f"{prefix}_flip"),
+                            flip_map=flip)
+    return functions
 
 
 def _docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
@@ -148,7 +157,38 @@ def _docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
                         "angles 0.",
             "state_doc": "\n".join(f" *   state[{i}] = {nm}" for i, nm in
                                    enumerate(functions.state_layout)),
-            "estimate_fn": functions.estimate.name()}
+            "estimate_fn": functions.estimate.name(), **_flip_docs(functions, config)}
+
+
+def _flip_docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
+    from lie_reduce.codegen.templates import FLIP_DECLARATION, FLIP_DEFINITION
+    if functions.flip is None:
+        return {"flip_decl": "", "flip_def": ""}
+    flip, spec = functions.flip_map, functions.reference.spec
+    coords = spec.chart.coordinates
+    image = ", ".join(_affine_text(row, c, coords) for row, c in
+                      zip(flip.coordinate_matrix, flip.coordinate_offset))
+    meas = ", ".join(_affine_text(row, 0.0, [f"y{i}" for i in range(len(row))])
+                     for row in flip.measurement_map)
+    subst = {"name": functions.name, "NAME": functions.name.upper(),
+             "flip_fn": functions.flip.name(),
+             "flip_doc": f"({', '.join(coords)}) -> ({image}); the measurement y -> ({meas}); "
+                         f"the EKF covariance P -> J P J^T."}
+    return {"flip_decl": FLIP_DECLARATION.substitute(subst),
+            "flip_def": FLIP_DEFINITION.substitute(subst)}
+
+
+def _affine_text(row, offset, names) -> str:
+    terms = []
+    for a, nm in zip(row, names):
+        if abs(a) < 1e-12:
+            continue
+        terms.append(("-" if a < 0 else "+") + ("" if abs(abs(a) - 1) < 1e-12 else
+                                                f"{abs(a):.6g} ") + nm)
+    if abs(offset) > 1e-12:
+        terms.append(f"{offset:+.6g}")
+    text = " ".join(terms).lstrip("+").strip() or "0"
+    return text.replace(" +", " + ").replace(" -", " - ")
 
 
 def codegen_observer(spec, out_dir, config: CodegenConfig | None = None, *, observer=None,
@@ -178,6 +218,9 @@ class CompiledObserver(CompiledController):
         super().__init__(library, result)
         self._estimate = getattr(self._lib, f"{result.name}_estimate")
         self._estimate.argtypes, self._estimate.restype = [self._dbl, self._dbl], None
+        self._flip = getattr(self._lib, f"{result.name}_flip", None)
+        if self._flip is not None:
+            self._flip.argtypes, self._flip.restype = [self._dbl], None
 
     def estimate(self, state) -> np.ndarray:
         s = self._vector(state, self.n_state, "state")
@@ -186,6 +229,14 @@ class CompiledObserver(CompiledController):
         return pose
 
     pose = estimate
+
+    def flip(self, state) -> np.ndarray:
+        """``<name>_flip`` on a copy of ``state`` (needs the spec's ``flip:`` block)."""
+        if self._flip is None:
+            raise ValueError(f"{self.result.name} was generated without a flip: block")
+        s = self._vector(state, self.n_state, "state")
+        self._flip(s.ctypes.data_as(self._dbl))
+        return s
 
 
 def load_observer(result: CodegenResult, build_dir=None, flags=CFLAGS) -> CompiledObserver:

@@ -265,7 +265,7 @@ ${state_doc}
 """ + _API_INIT + """/* The pose estimate held in state: R (row-major) then p, 12 doubles. */
 void ${name}_estimate(const double state[${NAME}_N_STATE], double pose[12]);
 
-/* One sample: update the observers with meas, write the input to hold over the next sample.
+${flip_decl}/* One sample: update the observers with meas, write the input to hold over the next sample.
  * Returns ${NAME}_OK, or a non-zero code leaving state and input untouched. */
 """ + _API_STEP + """""")
 
@@ -280,5 +280,28 @@ void ${name}_estimate(const double state[${NAME}_N_STATE], double pose[12]) {
   arg[0] = state;
   res[0] = pose;
   (void)${estimate_fn}(arg, res, iw, w, 0);
+}
+${flip_def}""")
+
+# the bevel flip (spec block ``flip:``): empty strings without one
+FLIP_DECLARATION = Template("""\
+/* The bevel flip g -> F g G (spec block flip:): carry the memory over a physical flip of the
+ * tip (G), after which the caller feeds the measurement of F g: ${flip_doc} */
+void ${name}_flip(double state[${NAME}_N_STATE]);
+
+""")
+
+FLIP_DEFINITION = Template("""
+void ${name}_flip(double state[${NAME}_N_STATE]) {
+  double next[${NAME}_N_STATE];
+  const double *arg[${flip_fn}_SZ_ARG + 1];
+  double *res[${flip_fn}_SZ_RES + 1];
+  casadi_int iw[${flip_fn}_SZ_IW + 1];
+  double w[${flip_fn}_SZ_W + 1];
+  int i;
+  arg[0] = state;
+  res[0] = next;
+  (void)${flip_fn}(arg, res, iw, w, 0);
+  for (i = 0; i < ${NAME}_N_STATE; ++i) state[i] = next[i];
 }
 """)

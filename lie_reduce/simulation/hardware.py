@@ -87,6 +87,23 @@ class RotaryStage:
             pieces.append((h, turned / h))
         return pieces, (base, tip)
 
+    def turn_in_place(self, state: tuple, angle: float) -> tuple:
+        """Turn the base by ``angle`` (rad) without insertion: the new (base, tip) state.
+
+        The lag is in mm of insertion, so with ``torsion_lag > 0`` the tip does not move
+        until insertion resumes (it then follows by :meth:`advance`): that is the model, and
+        why a flip needs the compensator of :mod:`~lie_reduce.simulation.torsion`. Without
+        lag the tip is the base and turns at once. The rate limit (per mm of insertion) does
+        not apply to a turn without insertion.
+
+        >>> RotaryStage(torsion_lag=3.0).turn_in_place((0.0, 0.0), 3.0)
+        (3.0, 0.0)
+        """
+        base, tip = state
+        if self.torsion_lag <= 0:
+            return base + angle, tip + angle
+        return base + angle, tip
+
 
 @dataclass(frozen=True)
 class Hardware:
