@@ -47,7 +47,8 @@ import numpy as np
 
 from lie_reduce.errors import SpecError
 
-__all__ = ["BevelFlip", "read_flip", "flip_memory", "flip_state_function", "FLIP_FIELDS"]
+__all__ = ["BevelFlip", "read_flip", "flip_memory", "flip_state_function", "FLIP_FIELDS",
+           "measurement_function"]
 
 FLIP_FIELDS = ("world", "body")
 _TOL = 1e-9          # residual of the verified identities (exact up to rounding)
@@ -252,9 +253,7 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
         raise SpecError(f"the task is not invariant under g -> F g G: |c(F g G) - c(g)| = "
                         f"{worst:.3g} on a random g; the flip must map the task to itself",
                         file=spec.file, field="flip")
-    from lie_reduce.observers.immersion import _position
-    measurement = observer.options.measurement or _position(spec)
-    h = _expressions_function(spec, measurement)
+    h = measurement_function(spec, observer)
     Y = np.array([h(g) for g in elements])
     Yf = np.array([h(F @ g) for g in elements])
     M = np.linalg.lstsq(Y, Yf, rcond=None)[0].T
@@ -290,6 +289,12 @@ def _check_structure(spec, obs, D, angular):
         if angular[i] and abs(abs(D[i, i]) - 1) > 1e-9:
             raise SpecError(f"the flip scales the angle {spec.chart.coordinates[i]} by "
                             f"{D[i, i]:.3g} (must be +-1)", file=spec.file, field="flip")
+
+
+def measurement_function(spec, observer):
+    """numpy callable: the observer's measured entries of a group element (4x4 for SE(3))."""
+    from lie_reduce.observers.immersion import _position
+    return _expressions_function(spec, observer.options.measurement or _position(spec))
 
 
 # -- the memory transform: numpy (reference) and CasADi (generated C) --------------------------

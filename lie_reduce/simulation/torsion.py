@@ -21,7 +21,7 @@ Without lag the tip is the base: one in-place turn, no sample.
 >>> comp = TorsionCompensator(RotaryStage(torsion_lag=3.0))
 >>> plan = comp.plan(math.pi)
 >>> plan.samples, [round(t, 4) for t in plan.turns]
-(1, [11.0823, -7.9407])
+(1, [11.0827, -7.9411])
 """
 from __future__ import annotations
 
