@@ -57,7 +57,7 @@ def flip_angle(flip, group, spin_twist) -> float:
 
     >>> from lie_reduce.observers.flip import BevelFlip
     >>> G = SE3.exp(np.array([0, 0, 0, 0, 0, 3.0]))
-    >>> flip = BevelFlip(np.eye(4), G, *[None] * 6, (), {})
+    >>> flip = BevelFlip(np.eye(4), G, *[None] * 5, (), {})
     >>> round(flip_angle(flip, SE3, [0, 0, 0, 0, 0, 1]), 12)
     3.0
     """
