@@ -34,3 +34,36 @@ observer:                 # the coupled reduced/fiber observer of 4.3 (lie-reduc
 flip:                     # the bevel flip g -> F g G (observers/flip.py; verified on random g)
   world: [0, 0, 0, 0, 0, pi]   # F = exp(twist): half turn about the world z axis (the insertion axis)
   body: [0, 0, 0, 0, 0, pi]    # G: the tip's roll by pi about its own z axis (the physical flip)
+hardware:                 # the simulated bench of the integrated studies
+  tracker: {noise: 0.5}   # mm, uniform +-0.5 on x, y and z (see derivations/README.md: why not +-1)
+  rotary_stage: {torsion_lag: 3, substeps: 8}   # mm of insertion: the shaft's torsional lag
+planner:                  # the bevel-flip planner in the y-z plane (lie_reduce/planning)
+  method: roadmap
+  start: [0, 0, 0]        # y, z (mm), alpha (deg): the entry point, heading +z
+  bevel: 1
+  target: {center: [12, 105], radius: 4}        # mm
+  obstacles:              # polygons (y, z) in mm, like Figure 4.5's dark regions
+    - [[-8, 38], [6, 38], [6, 52], [-8, 52]]
+    - [[22, 58], [44, 58], [44, 73], [22, 73]]
+    - [[-40, 78], [-2, 78], [-2, 88], [-40, 88]]
+  workspace: [[-60, 60], [-5, 140]]
+  replan_every: 10        # mm (thesis: 1 cm)
+  max_length: 160         # mm
+  clearance: 3            # mm kept from obstacles: above the tracking error between replans
+  uncertainty: {kappa_std: 0.05, heading_std_deg: 1.0}
+study:                    # lie-reduce simulate derivations/needle_obstacles.yaml --study NAME
+  integrated:             # planner every 10 mm + generated observer-controller every 1 mm + flips
+    runs: 100
+    method: shortest      # the lattice planner (see the report: the roadmap's policy path misses)
+    start_error: {x: 2, pitch_deg: 5, roll_deg: 20}   # uniform +-: out of the plane (grid: 3, 10, 30)
+    kappa_spread: 0.05    # plant kappa = kappa (1 + U(-0.05, 0.05)): motion uncertainty
+  open_loop:              # the initial plan executed blind: no replanning, no planar control
+    runs: 100
+    method: shortest
+    start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
+    kappa_spread: 0.05
+  integrated_roadmap:     # the same loop with the stochastic motion roadmap (planner.method)
+    kind: integrated
+    runs: 100
+    start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
+    kappa_spread: 0.05

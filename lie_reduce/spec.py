@@ -41,7 +41,7 @@ from lie_reduce.groups import MatrixLieGroup, get_group
 CORE_FIELDS = ("name", "description", "group", "parameters", "system", "task", "chart",
                "output", "time", "projection")
 STAGE_BLOCKS = ("design", "uncertain", "study", "hardware", "observer", "codegen", "report",
-                "mechanics", "kbvs", "flip")
+                "mechanics", "kbvs", "planner", "flip")
 KNOWN_FIELDS = CORE_FIELDS + STAGE_BLOCKS
 
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")

@@ -87,20 +87,24 @@ class Insertion:
 
 
 def insert(controller, flip, stage, compensator, g0, kappa, length, noise, measure, *,
-           step=1.0, mode=0, flips_at=(), decide=None, control=True, angle=math.pi):
+           step=1.0, mode=0, flips_at=(), decide=None, control=True, angle=math.pi,
+           lead=False):
     """Run one insertion of up to ``length`` samples; returns an :class:`Insertion`.
 
     ``noise`` (length + 1, n_meas) is added to ``measure(g)``; ``flips_at`` are samples at
     which to flip; ``decide(k, estimate, mode, g)`` (optional) returns "flip" to flip at
     sample ``k``, "stop" to end the insertion there, or None; ``control=False`` holds u = 0
     (no observer: the open-loop execution of a plan). ``angle`` is the shaft turn of a flip
-    (:func:`flip_angle`).
+    (:func:`flip_angle`). ``lead``: the compensator also cancels the lag on the controller's
+    spin (:meth:`~lie_reduce.simulation.torsion.TorsionCompensator.lead_turn`); it tracks the
+    flips' part of the base and tip separately, by the same lag model, so the two superpose.
     """
     g = plant.pose_matrix(g0) if np.ndim(g0) == 1 else np.array(g0, dtype=float)
     M = flip.measurement_map if flip is not None else None
     fed = (lambda y, m: np.linalg.matrix_power(M, m) @ y) if M is not None else \
         (lambda y, m: y)
     spin, turns, u, codes = (0.0, 0.0), [], 0.0, 0
+    flip_part = (0.0, 0.0)              # the flips' share of (base, tip): the lag is linear
     y = measure(g) + noise[0]
     memory = controller.init(fed(y, mode)) if control else None
     poses, ests, inputs, modes, flips = [plant.pose_vector(g)], [], [], [mode], []
@@ -124,11 +128,17 @@ def insert(controller, flip, stage, compensator, g0, kappa, length, noise, measu
             flips.append(k)
             plan = compensator.plan(angle).turns
             turns = [a + b for a, b in zip(_pad(turns, len(plan)), _pad(plan, len(turns)))]
-        if turns:
+        turn = turns.pop(0) if turns else 0.0
+        flip_part = stage.turn_in_place(flip_part, turn)
+        if lead:
+            own = (spin[0] - flip_part[0] + turn, spin[1] - flip_part[1])
+            turn += compensator.lead_turn(own, u)
+        if turn:
             before = spin[1]
-            spin = stage.turn_in_place(spin, turns.pop(0))
+            spin = stage.turn_in_place(spin, turn)
             if spin[1] != before:       # no lag: the tip turns with the base, in place
                 g = g @ SE3.exp(np.array([0, 0, 0, 0, 0, spin[1] - before], dtype=float))
+        _p, flip_part = stage.advance(flip_part, 0.0, step)
         pieces, spin = stage.advance(spin, u, step)
         for h, w in pieces:
             g = plant.step(g, w, kappa, h)

@@ -25,6 +25,9 @@ STUDY_KINDS: dict[str, str] = {
     "kbvs": "lie_reduce.kbvs.runner:run",         # kernel-based visual servoing trials (Ch. 6)
     "kbvs_domain": "lie_reduce.kbvs.studies:run_domain",   # success rate against offset
     "kbvs_sweep": "lie_reduce.kbvs.studies:run_sweep",     # against a kernel parameter
+    # issue 8: planner + observer-controller + bevel flips + torsion compensator (thesis 4.5)
+    "integrated": "lie_reduce.simulation.integrated:run_integrated",
+    "open_loop": "lie_reduce.simulation.integrated:run_open_loop",
 }
 
 #: study name -> kind, for studies a spec may name without giving ``kind:``
@@ -32,6 +35,7 @@ DEFAULT_KINDS: dict[str, str] = {
     "deadbeat": "deadbeat", "figure4_3": "asymptotic", "figure4_4": "asymptotic",
     "observer_loop": "generated",
     "trials": "kbvs",
+    "integrated": "integrated", "open_loop": "open_loop",
 }
 
 

@@ -17,6 +17,13 @@ back onto the tip, so the error base - tip is zero and the tip holds:
 
 Without lag the tip is the base: one in-place turn, no sample.
 
+The same model also cancels the lag on the controller's own spin (:meth:`lead_turn`, Reed's
+compensator keeps the tip where the base is commanded): turning the base in place at each
+sample start so that base - tip = u tau, the base then ramping at u, keeps the error
+constant and the tip spins at exactly u over the sample (the first-order lag is linear: the
+flip's part and this part superpose). The compensator cannot see the tip: in a loop it runs
+the lag model on its own commands (here the model is the stage's, so it is exact).
+
 >>> from lie_reduce.simulation.hardware import RotaryStage
 >>> comp = TorsionCompensator(RotaryStage(torsion_lag=3.0))
 >>> plan = comp.plan(math.pi)
@@ -64,6 +71,23 @@ class TorsionCompensator:
     stage: RotaryStage
     step: float = 1.0                 # mm of insertion per sample
     max_turn: float = math.inf        # rad, largest in-place turn of the base
+
+    def lead_turn(self, state: tuple, u: float) -> float:
+        """In-place turn at a sample start after which the tip spins at exactly ``u`` (the
+        rate-limited command) over the sample: it sets base - tip = u tau.
+
+        >>> stage = RotaryStage(torsion_lag=3.0)
+        >>> comp = TorsionCompensator(stage)
+        >>> state = stage.turn_in_place((0.0, 0.0), comp.lead_turn((0.0, 0.0), 0.2))
+        >>> round(stage.advance(state, 0.2, 1.0)[1][1], 12)     # the tip turned 0.2 rad
+        0.2
+        """
+        tau = self.stage.torsion_lag
+        if tau <= 0 or not math.isfinite(u):
+            return 0.0
+        rate = min(max(u, -self.stage.rate_limit), self.stage.rate_limit)
+        base, tip = state
+        return tip + rate * tau - base
 
     def plan(self, angle: float = math.pi) -> CompensationPlan:
         """The fewest-samples command turning the tip by ``angle`` (rad), then holding.
