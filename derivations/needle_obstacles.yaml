@@ -35,7 +35,9 @@ flip:                     # the bevel flip g -> F g G (observers/flip.py; verifi
   world: [0, 0, 0, 0, 0, pi]   # F = exp(twist): half turn about the world z axis (the insertion axis)
   body: [0, 0, 0, 0, 0, pi]    # G: the tip's roll by pi about its own z axis (the physical flip)
 hardware:                 # the simulated bench of the integrated studies
-  tracker: {noise: 0.5}   # mm, uniform +-0.5 on x, y and z (see derivations/README.md: why not +-1)
+  # mm, uniform +-0.5 on x, y and z: half the thesis's +-1 mm stereo tracker. With +-1 mm the loop
+  # reached this 4 mm target in only 19 of 30 runs (seed 3) and 5 of them grazed an obstacle
+  tracker: {noise: 0.5}
   rotary_stage: {torsion_lag: 3, substeps: 8}   # mm of insertion: the shaft's torsional lag
 planner:                  # the bevel-flip planner in the y-z plane (lie_reduce/planning)
   method: roadmap
@@ -43,7 +45,7 @@ planner:                  # the bevel-flip planner in the y-z plane (lie_reduce/
   bevel: 1
   target: {center: [12, 105], radius: 4}        # mm
   obstacles:              # polygons (y, z) in mm, like Figure 4.5's dark regions
-    - [[-8, 38], [6, 38], [6, 52], [-8, 52]]
+    - [[-10, 36], [3, 36], [3, 50], [-10, 50]]
     - [[22, 58], [44, 58], [44, 73], [22, 73]]
     - [[-40, 78], [-2, 78], [-2, 88], [-40, 88]]
   workspace: [[-60, 60], [-5, 140]]

@@ -80,6 +80,10 @@ needle_robust:
 needle_observer:
   - {what: "asymptotic observer without noise: every error goes to zero", section: "4.3, Figure 4.3", quote: "The estimation errors converge to zero in all the six degrees of freedom", thesis: true, ours: studies.figure4_3.all_below_tolerance_at_end, compare: exact}
   - {what: "asymptotic observer with +-1 mm noise: errors stay bounded", section: "4.3, Figure 4.4", quote: "The estimation errors converge to zero in all the six degrees of freedom with a low steady-state variance", thesis: true, ours: studies.figure4_4.bounded, compare: exact}
+needle_obstacles:
+  - {what: "the integrated loop reaches the target", section: "4.5, Figure 4.5", quote: "With the integrated planning and control, the target is successfully reached by the needle", thesis: 1.0, ours: studies.integrated.reached_fraction, compare: number, tolerance: 0.1,
+     reason: "the thesis shows one trial (reached: 1 of 1); ours is the fraction of noisy runs with random out-of-plane start errors and curvature that end inside the target, and within 0.1 of 1 is the issue's 90 % criterion"}
+  - {what: "the integrated loop enters no obstacle", section: "4.5, Figure 4.5", quote: "The workspace has polygon obstacles shown in the figure as dark regions", thesis: 0, ours: studies.integrated.collided, compare: exact}
 diffdrive_circle:
   - {what: mass matrix M of the shape dynamics, section: "(5.25)", quote: "M = [[J_w + m ρ_w²/4 + J ρ_w²/(4w²), m ρ_w²/4 − J ρ_w²/(4w²)], [m ρ_w²/4 − J ρ_w²/(4w²), J_w + m ρ_w²/4 + J ρ_w²/(4w²)]]", thesis: [["J_w + m*rho_w**2/4 + J*rho_w**2/(4*w**2)", "m*rho_w**2/4 - J*rho_w**2/(4*w**2)"], ["m*rho_w**2/4 - J*rho_w**2/(4*w**2)", "J_w + m*rho_w**2/4 + J*rho_w**2/(4*w**2)"]], ours: reduce.shape.mass_matrix, compare: expression}
   - {what: reconstruction (body velocity from the wheel rates), section: "(5.26)", quote: "g^{-1} ġ with ς̇1 = ρ_w/2 (σ̇1 + σ̇2) forward and ς̇2 = ρ_w/(2w) (σ̇1 − σ̇2) angular", thesis: ["rho_w/2*(sigma1_dot + sigma2_dot)", "0", "rho_w/(2*w)*(sigma1_dot - sigma2_dot)"], ours: reduce.shape.reconstruction.twist, compare: expression}

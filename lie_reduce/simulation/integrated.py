@@ -95,6 +95,13 @@ class IntegratedResult:
                "plans_with_reduced_clearance": int(self.reduced_clearance.sum()),
                "max_abs_x_mm": float(self.max_abs_x.max()),
                "controller_codes": int(np.bitwise_or.reduce(self.codes)) if self.runs else 0,
+               # the campaign's names (the simulate contract): converged = reached without
+               # collision, diverged = collided, nonfinite = runs with a controller code
+               "converged": int((self.reached & ~self.collided).sum()),
+               "diverged": int(self.collided.sum()),
+               "nonfinite": int(np.count_nonzero(self.codes)),
+               "converged_fraction": float((self.reached & ~self.collided).mean())
+               if self.runs else 0.0,
                "target": {"center": list(self.scenario.target_center),
                           "radius": self.scenario.target_radius},
                "hardware": self.hardware, "settings": self.settings, "wall_s": self.wall_s}
