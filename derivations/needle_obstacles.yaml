@@ -58,14 +58,14 @@ study:                    # lie-reduce simulate derivations/needle_obstacles.yam
     runs: 100
     method: shortest      # the lattice planner (see the report: the roadmap's policy path misses)
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}   # uniform +-: out of the plane (grid: 3, 10, 30)
-    kappa_spread: 0.05    # plant kappa = kappa (1 + U(-0.05, 0.05)): motion uncertainty
+    kappa_spread: 0.1     # plant kappa = kappa (1 + U(-0.1, 0.1)): motion uncertainty
   open_loop:              # the initial plan executed blind: no replanning, no planar control
     runs: 100
     method: shortest
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
-    kappa_spread: 0.05
+    kappa_spread: 0.1
   integrated_roadmap:     # the same loop with the stochastic motion roadmap (planner.method)
     kind: integrated
     runs: 100
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
-    kappa_spread: 0.05
+    kappa_spread: 0.1

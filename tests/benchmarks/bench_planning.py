@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from lie_reduce.planning import next_bevel, plan, read_scenario, trace  # noqa: E402
-from lie_reduce.planning.plan import _CACHE, occupancy  # noqa: E402
+from lie_reduce.planning.planner import _CACHE, occupancy  # noqa: E402
 from lie_reduce.planning.geometry import arc_end  # noqa: E402
 from lie_reduce.planning.roadmap import roadmap  # noqa: E402
 from lie_reduce.planning.shortest import search  # noqa: E402
@@ -42,7 +42,8 @@ from lie_reduce.planning.shortest import search  # noqa: E402
 
 def noisy_run(sc, rng, choose):
     """One insertion under the motion model; ``choose(state, bevel, travelled, k)`` gives the
-    bevel of interval k. Returns 'reached', 'collided' or 'missed'."""
+    bevel of interval k. Returns 'reached', 'collided' (an obstacle), 'left' (the workspace)
+    or 'missed'."""
     state, bevel, travelled, k = sc.start, sc.bevel, 0.0, 0
     while travelled < sc.max_length - 1e-9:
         bevel = choose(state, bevel, travelled, k)
@@ -57,7 +58,7 @@ def noisy_run(sc, rng, choose):
         if hits.any() and (not bad.any() or hits.argmax() < bad.argmax()):
             return "reached"
         if bad.any():
-            return "collided"
+            return "collided" if sc.in_obstacle(points[bad]).any() else "left"
         state, travelled, k = (y[-1], z[-1], a[-1]), travelled + length, k + 1
     return "missed"
 
