@@ -135,7 +135,7 @@ def _emit(text: str, path: str | None) -> None:
         print(text)
         return
     target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp")
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")   # one per writer: no race
     try:
         tmp.write_text(text + "\n", encoding="utf-8")
         os.replace(tmp, target)

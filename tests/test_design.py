@@ -131,10 +131,20 @@ def test_closed_loop_from_inside_the_certified_set_converges():
         assert loop.final_s(q0, horizon=300.0) <= 1e-3 * np.linalg.norm(s0) + 1e-12
 
 
-def test_design_cli_json(capsys):
+def test_design_cli_json(capsys, monkeypatch):
+    # the CLI layer over the design planar() already made (the whole command, design
+    # included, runs in a fresh process in test_shared_contract_check_design)
+    calls = []
+
+    def designed(spec, regions=True):
+        calls.append((spec, regions))
+        return planar()
+    monkeypatch.setattr(lie_reduce, "design", designed)
     assert main(["design", "derivations/needle_planar.yaml", "--json"]) == 0
     import json
     doc = json.loads(capsys.readouterr().out)
+    assert calls == [("derivations/needle_planar.yaml", True)]
+    assert doc == json.loads(json.dumps(planar().to_json()))
     assert doc["feedback_linearization"]["relative_degree"] == 3
     assert doc["region_of_attraction"]["consistent"] is True
 
@@ -163,7 +173,9 @@ def test_bad_design_specs(tmp_path, patch, match, capsys):
 
 @functools.cache
 def robust():
-    return lie_reduce.design("derivations/needle_robust.yaml")
+    # the tests below read the robust form and the Routh analysis only; the regions of
+    # attraction (most of design's cost) are checked on the planar needle above
+    return lie_reduce.design("derivations/needle_robust.yaml", regions=False)
 
 
 def test_robust_coordinates_are_3_10_and_3_11():

@@ -737,8 +737,14 @@ task: 3 - R[0, 0] - R[1, 1] - R[2, 2]
 """
 
 
+@functools.cache
+def so3_trace():
+    """Reduced once for the two tests below (about 40 s each time)."""
+    return lie_reduce.reduce(SO3_TRACE)
+
+
 def test_fully_actuated_so3_finds_the_identity():
-    red = lie_reduce.reduce(SO3_TRACE)
+    red = so3_trace()
     assert red.controller is not None and red.controller.certified
     points = {tuple(round(float(x), 9) for x in e.point): e.stability
               for e in red.controller.equilibria}
@@ -747,7 +753,7 @@ def test_fully_actuated_so3_finds_the_identity():
 
 def test_trivial_subgroup_on_so3_gets_a_global_section():
     """No symmetry: R is read off two rows and completed by their cross product."""
-    red = lie_reduce.reduce(SO3_TRACE)
+    red = so3_trace()
     assert red.subgroup.dim == 0 and red.section is not None
     assert red.section.verified and red.section.is_global
     R = sp.Matrix(red.section.element)

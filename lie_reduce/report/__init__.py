@@ -49,7 +49,7 @@ def _runs_text(runs) -> str:
 
 def _write(path: Path, text: str) -> None:
     """Whole or nothing: a temporary name, then renamed."""
-    tmp = path.with_name(f".{path.name}.tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")   # one per writer: no race
     try:
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, path)
