@@ -55,17 +55,16 @@ planner:                  # the bevel-flip planner in the y-z plane (lie_reduce/
   uncertainty: {kappa_std: 0.05, heading_std_deg: 1.0}
 study:                    # lie-reduce simulate derivations/needle_obstacles.yaml --study NAME
   integrated:             # planner every 10 mm + generated observer-controller every 1 mm + flips
-    runs: 100
-    method: shortest      # the lattice planner (see the report: the roadmap's policy path misses)
+    runs: 100             # the planner's method (planner.method: the stochastic motion roadmap)
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}   # uniform +-: out of the plane (grid: 3, 10, 30)
     kappa_spread: 0.1     # plant kappa = kappa (1 + U(-0.1, 0.1)): motion uncertainty
   open_loop:              # the initial plan executed blind: no replanning, no planar control
     runs: 100
-    method: shortest
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
     kappa_spread: 0.1
-  integrated_roadmap:     # the same loop with the stochastic motion roadmap (planner.method)
+  integrated_shortest:    # the same loop with the deterministic lattice planner
     kind: integrated
     runs: 100
+    method: shortest
     start_error: {x: 2, pitch_deg: 5, roll_deg: 20}
     kappa_spread: 0.1

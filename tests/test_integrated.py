@@ -51,6 +51,24 @@ def test_integrated_json_and_independent_judgement(spec, integrated):
     assert "integrated: 3 runs" in integrated.summary()
 
 
+def test_figures_for_the_report_draw_the_runs(integrated):
+    from lie_reduce.report.figures import render
+    figures = integrated.figures()
+    assert len(figures) == 2
+    (cap_plan, fig_plan), (cap_drift, fig_drift) = figures
+    assert "Figure 4.5" in cap_plan and "3 runs" in cap_drift
+    # the plan's axes hold the executed paths as dots: one dot per sample of each shown run
+    dots = [ln for ln in fig_plan.axes[0].lines if ln.get_linestyle() == "None"
+            and ln.get_marker() == "."]
+    assert sum(len(ln.get_xdata()) for ln in dots) == sum(len(p) for p in integrated.paths)
+    # the drift plot: one line per run, |x| of the true path
+    runs = [ln for ln in fig_drift.axes[0].lines if len(ln.get_xdata()) > 2]
+    assert len(runs) == 3
+    assert np.allclose(runs[0].get_ydata(), np.abs(integrated.paths[0][:, 0]))
+    for caption, fig in figures:
+        assert render(fig, caption).png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_a_seed_reproduces_a_run_bit_for_bit(spec, integrated):
     again = run_integrated(spec, "integrated", spec.blocks["study"]["integrated"], runs=1,
                            seed=5)

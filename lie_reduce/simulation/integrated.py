@@ -109,6 +109,35 @@ class IntegratedResult:
             out["saved"] = self.saved
         return out
 
+    def figures(self) -> list:
+        """``[(caption, matplotlib figure)]`` for the report: Figure 4.5 (the plan, the
+        executed paths of the first runs as a dot per mm, obstacles and target) and each run's
+        distance from the plane along the insertion, where the open loop loses the target."""
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from lie_reduce.planning.plots import plot_plan
+        d = self.to_json()
+        shown = min(self.settings.get("plotted_runs", 5), self.runs)
+        fig, ax = plt.subplots(figsize=(5, 6))
+        plot_plan(self.scenario, self.initial_plan,
+                  executed=[p[:, 1:3] for p in self.paths[:shown]], ax=ax)
+        plan_fig = (f"Study {self.study} ({self.kind}, {self.method} planner): the initial plan "
+                    f"and the true tip of the first {shown} runs, a dot per mm (as Figure 4.5); "
+                    f"reached {d['reached']}/{d['runs']}, collided {d['collided']}", fig)
+        fig2, ax2 = plt.subplots(figsize=(6.4, 3.4))
+        for p, length in zip(self.paths, self.lengths):
+            ax2.plot(np.linspace(0.0, length, len(p)), np.abs(p[:, 0]), lw=0.6,
+                     color="tab:blue", alpha=0.4)
+        ax2.axhline(self.scenario.target_radius, color="tab:red", lw=1, ls="--",
+                    label="target radius")
+        ax2.set_xlabel("insertion (mm)")
+        ax2.set_ylabel("|x|, out of the plane (mm)")
+        ax2.legend(loc="upper left", fontsize=8)
+        drift = (f"Study {self.study}: the true tip's distance from the plane over the insertion, "
+                 f"all {self.runs} runs (largest {d['max_abs_x_mm']:.2f} mm)", fig2)
+        return [plan_fig, drift]
+
     def summary(self) -> str:
         d = self.to_json()
         return (f"{self.study}: {d['runs']} runs, reached {d['reached']} "
