@@ -193,7 +193,10 @@ def cache_dir() -> Path:
 
 
 def _plant_sources(out: Path) -> dict:
-    f = casadi_step("lr_sim_plant")
+    from lie_reduce.codegen.rewrite import cheapen
+    # the exponential's two branches share their square roots and sines once merged, and its
+    # divisions by the same angle become one reciprocal (about a third of the loop's time)
+    f = cheapen(casadi_step("lr_sim_plant"))
     gen = casadi.CodeGenerator("lr_sim_plant.c", {"with_header": True, "casadi_int": "int",
                                                   "casadi_real": "double", "main": False,
                                                   "mex": False, "with_mem": False})
