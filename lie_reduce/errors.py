@@ -44,6 +44,20 @@ class SpecError(LieReduceError, ValueError):
                          line=self.line or line)
 
 
+def reject_unknown(mapping, known, *, file: str | None = None, field: str | None = None):
+    """Raise a :class:`SpecError` naming the keys of ``mapping`` that are not in ``known``.
+
+    >>> reject_unknown({"runs": 3, "rns": 4}, ("runs", "seed"), field="study.grid")
+    Traceback (most recent call last):
+    ...
+    lie_reduce.errors.SpecError: study.grid: unknown field(s) rns (known: runs, seed)
+    """
+    bad = set(mapping) - set(known)
+    if bad:
+        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: "
+                        f"{', '.join(known)})", file=file, field=field)
+
+
 class GroupError(LieReduceError, ValueError):
     """A group operation got an argument of the wrong shape or an unknown group name."""
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.kbvs.experiment import Servo, jacobian_mode, read_experiment, start_pose
 
 __all__ = ["run", "KbvsResult", "summarise"]
@@ -100,10 +100,7 @@ class KbvsResult:
 def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None) -> KbvsResult:
     """Run the study ``name`` (entry ``entry``) of a spec with a ``kbvs:`` block."""
     entry = dict(entry or {})
-    bad = set(entry) - set(STUDY_FIELDS)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: "
-                        f"{', '.join(STUDY_FIELDS)})", file=spec.file, field=f"study.{name}")
+    reject_unknown(entry, STUDY_FIELDS, file=spec.file, field=f"study.{name}")
     if "kbvs" not in spec.blocks:
         raise SpecError("a kbvs study needs a 'kbvs:' block (camera, scene, kernels, ...)",
                         file=spec.file, field="kbvs")

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.kbvs.experiment import Servo, read_experiment, start_pose
 from lie_reduce.kbvs.motion import DOFS, TRANSLATIONS
 from lie_reduce.kbvs.runner import KbvsResult
@@ -73,10 +73,7 @@ def _cell(label, value, result: KbvsResult) -> dict:
 
 def _prepare(spec, name, entry, allowed):
     entry = dict(entry or {})
-    bad = set(entry) - set(allowed)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: "
-                        f"{', '.join(allowed)})", file=spec.file, field=f"study.{name}")
+    reject_unknown(entry, allowed, file=spec.file, field=f"study.{name}")
     if "kbvs" not in spec.blocks:
         raise SpecError("a kbvs study needs a 'kbvs:' block", file=spec.file, field="kbvs")
     return entry

@@ -28,7 +28,7 @@ from pathlib import Path
 import casadi
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.observers.options import constant
 from lie_reduce.observers.system import SampledSystem, counter_uniform
 
@@ -69,10 +69,7 @@ def _angular(spec) -> tuple:
 def _settings(spec, name, entry, observer):
     entry = dict(entry or {})
     where = f"study.{name}"
-    bad = set(entry) - set(FIELDS)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: {', '.join(FIELDS)})",
-                        file=spec.file, field=where)
+    reject_unknown(entry, FIELDS, file=spec.file, field=where)
     coords = observer.immersion.coordinates
     angular = _angular(spec)
     start = [constant(spec, v, f"{where}.start.{i}") for i, v in

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.observers.deadbeat import (cumulative, estimate_initial_rotation,
                                            geodesic_angle, translations)
 from lie_reduce.observers.options import constant
@@ -82,10 +82,7 @@ def random_rotations(seed: int, count: int) -> np.ndarray:
 
 def _settings(spec, entry):
     entry = dict(entry or {})
-    bad = set(entry) - set(FIELDS)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: {', '.join(FIELDS)})",
-                        file=spec.file, field="study.deadbeat")
+    reject_unknown(entry, FIELDS, file=spec.file, field="study.deadbeat")
     kappa = [p for p in spec.parameters if p == "kappa"]
     lo, hi = (constant(spec, v, "study.deadbeat.noise_mm") for v in entry.get("noise_mm",
                                                                                [0.01, 10]))

@@ -45,7 +45,7 @@ from dataclasses import dataclass, replace
 import casadi
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 
 __all__ = ["BevelFlip", "read_flip", "flip_memory", "flip_state_function", "FLIP_FIELDS",
            "measurement_function"]
@@ -231,10 +231,7 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
     if block is None:
         return None
     block = dict(block)
-    bad = set(block) - set(FLIP_FIELDS)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: "
-                        f"{', '.join(FLIP_FIELDS)})", file=spec.file, field="flip")
+    reject_unknown(block, FLIP_FIELDS, file=spec.file, field="flip")
     group = spec.group
     F = np.asarray(group.exp(_twist(spec, block, "world")), dtype=float)
     G = np.asarray(group.exp(_twist(spec, block, "body")), dtype=float)

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lie_reduce.errors import SpecError
+from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.observers.options import constant
 
 __all__ = ["IntegratedResult", "run_integrated", "run_open_loop", "FIELDS"]
@@ -149,15 +149,9 @@ class IntegratedResult:
 def _settings(spec, name, entry):
     entry = dict(entry or {})
     where = f"study.{name}"
-    bad = set(entry) - set(FIELDS)
-    if bad:
-        raise SpecError(f"unknown field(s) {', '.join(sorted(bad))} (known: {', '.join(FIELDS)})",
-                        file=spec.file, field=where)
+    reject_unknown(entry, FIELDS, file=spec.file, field=where)
     err = dict(entry.get("start_error") or {})
-    if set(err) - set(START_FIELDS):
-        raise SpecError(f"unknown field(s) {', '.join(sorted(set(err) - set(START_FIELDS)))} "
-                        f"(known: {', '.join(START_FIELDS)})", file=spec.file,
-                        field=f"{where}.start_error")
+    reject_unknown(err, START_FIELDS, file=spec.file, field=f"{where}.start_error")
     start = [constant(spec, err.get(k, 0), f"{where}.start_error.{k}") for k in START_FIELDS]
     spread = constant(spec, entry.get("kappa_spread", 0), f"{where}.kappa_spread")
     if any(v < 0 for v in start) or not 0 <= spread < 1:
