@@ -170,8 +170,7 @@ class Roadmap:
         kappa = np.maximum(sc.kappa * (1 + sc.uncertainty[0] * noise[0]), 0.0)   # (M,)
         # the arcs from heading 0 (M, K), then turned by each start heading: trig on (N, M)
         turn = bevel * kappa[:, None] * s
-        chord = s * np.sinc(turn / (2 * np.pi))
-        y_local, z_local = -chord * np.sin(turn / 2), chord * np.cos(turn / 2)
+        y_local, z_local, _ = arc_end(0.0, 0.0, 0.0, bevel * kappa[:, None], s)
         alpha = states[:, 2:3] + sc.uncertainty[1] * noise[1]                     # (N, M)
         ca, sa = np.cos(alpha)[..., None], np.sin(alpha)[..., None]
         y = states[:, 0, None, None] + y_local * ca - z_local * sa              # (N, M, K)

@@ -109,6 +109,7 @@ def insert(controller, flip, stage, compensator, g0, kappa, length, noise, measu
     memory = controller.init(fed(y, mode)) if control else None
     poses, ests, inputs, modes, flips = [plant.pose_vector(g)], [], [], [mode], []
     schedule, stopped = set(int(k) for k in flips_at), False
+    flip_turns = None                   # the compensator's command: the same for every flip
     for k in range(int(length)):
         if control:
             new, u_new, code = controller.step(memory, fed(y, mode))
@@ -126,8 +127,10 @@ def insert(controller, flip, stage, compensator, g0, kappa, length, noise, measu
                 memory = controller.flip(memory)
             mode = 1 - mode
             flips.append(k)
-            plan = compensator.plan(angle).turns
-            turns = [a + b for a, b in zip(_pad(turns, len(plan)), _pad(plan, len(turns)))]
+            if flip_turns is None:
+                flip_turns = compensator.plan(angle).turns
+            turns = [a + b for a, b in zip(_pad(turns, len(flip_turns)),
+                                           _pad(flip_turns, len(turns)))]
         turn = turns.pop(0) if turns else 0.0
         flip_part = stage.turn_in_place(flip_part, turn)
         if lead:
