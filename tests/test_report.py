@@ -98,6 +98,24 @@ def test_cli_bad_spec_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown name 'q'" in err[0]
     assert not (tmp_path / "out").exists()
+    # a malformed spec after a good one: read before any stage runs, so still nothing written
+    assert main(["report", str(CART), str(bad), "-o", str(tmp_path / "out")]) == 2
+    assert not (tmp_path / "out").exists()
+
+
+def test_each_page_is_written_when_its_spec_is_done(tmp_path):
+    """A long rebuild that stops keeps the pages it finished: the first spec's page exists
+    (whole) when the second spec starts; the index comes last."""
+    out, seen = tmp_path / "out", {}
+
+    def progress(message):
+        if message == "cart_line: reduce":
+            seen["pages"] = sorted(p.name for p in out.glob("*"))
+    result = lie_reduce.report([CART, ROOT / "derivations" / "cart_line.yaml"], out,
+                               studies=[], timing_steps=0, progress=progress)
+    assert seen["pages"] == ["cart_circle.html"]
+    assert [p.name for p in result.files] == ["cart_circle.html", "cart_line.html",
+                                              "index.html"]
 
 
 @pytest.mark.parametrize("which", ["cart", "needle"])
@@ -265,3 +283,16 @@ def test_a_new_study_kind_appears_without_report_code(tmp_path, monkeypatch):
     assert f'data-src="studies.wander.groups.right.mean" data-value="{doc["groups"]["right"]["mean"]}"' in text
     assert "saved &#x27;y&#x27; over the samples" in text
     assert "wander: 6 fake runs" in text
+
+
+def test_every_thesis_claim_names_a_bundled_spec_and_its_study():
+    import yaml
+    from lie_reduce.report.thesis import _all_claims
+    for name, claims in _all_claims().items():
+        spec_file = ROOT / "derivations" / f"{name}.yaml"
+        assert spec_file.is_file(), name
+        studies = yaml.safe_load(spec_file.read_text(encoding="utf-8")).get("study") or {}
+        for claim in claims:
+            assert claim["ours"].split(".")[0] in ("reduce", "design", "codegen", "studies")
+            if claim["ours"].startswith("studies."):
+                assert claim["ours"].split(".")[1] in studies, (name, claim["ours"])

@@ -180,6 +180,8 @@ class Trajectory:
     lyapunov: np.ndarray          # (frames, terms)
     dof_error: np.ndarray         # (frames, 4): x, y, z (cm) and roll about the axis (deg)
     stopped: bool
+    start: np.ndarray | None = None   # the first and the last camera pose (4x4)
+    end: np.ndarray | None = None
 
     @property
     def frames(self) -> int:
@@ -203,6 +205,7 @@ class Servo:
                                       asked, depth=self.scene.depth, fourier=experiment.fourier,
                                       finite_image=experiment.jacobian == "finite")
         goal = self.frame(np.eye(4), np.random.default_rng([seed, 2 ** 31]), brightness=1.0)
+        self.goal_image = goal
         xi0, J0 = self.model.measure(goal)
         self.controller = GradientController(self.terms, self.model.names, self.model.dofs,
                                              xi0=xi0, J0=J0)
@@ -259,4 +262,4 @@ class Servo:
             twist[moved] = self._limit(u)[moved]
             g = g @ expm(_hat(twist))
         return Trajectory(np.array(pos), np.array(rot), np.array(lyap), np.array(dof_err),
-                          stopped)
+                          stopped, start=np.array(g0, dtype=float), end=g)

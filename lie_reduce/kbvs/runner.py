@@ -11,7 +11,8 @@
 (``--runs`` overrides it); ``jacobian: infinite`` drops the flux through the image border
 from the Jacobians, as (6.4) and (6.7) are written; the seed (``--seed``) fixes the starts and the pixel noise. With
 ``--save F.npz`` the trajectories are written there and the figure of the Lyapunov functions
-and errors against time (as Figures 6.3 to 6.11) next to it as ``F.png``.
+and errors against time (as Figures 6.3 to 6.11) next to it as ``F.png``. The result's
+``figures()`` draws the thesis's figures for a report (:mod:`lie_reduce.kbvs.plots`).
 
 Example
 -------
@@ -29,6 +30,7 @@ import numpy as np
 
 from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.kbvs.experiment import Servo, jacobian_mode, read_experiment, start_pose
+from lie_reduce.kbvs.plots import extreme_trials
 
 __all__ = ["run", "KbvsResult", "summarise"]
 
@@ -54,6 +56,10 @@ class KbvsResult:
     wall_s: float
     term_names: list = field(default_factory=list)
     saved: dict = field(default_factory=dict)
+    study: str = ""
+    # goal, initial and final frame of the trial that started farthest (float32 images)
+    images: dict = field(default_factory=dict)
+    image_trial: int | None = None
 
     def converged_flags(self) -> list:
         """Per trial: the stopping rule fired and the final error is within ``success``."""
@@ -85,6 +91,39 @@ class KbvsResult:
                 "frames": summarise([t.frames for t in self.trajectories]),
                 "success": dict(self.success), "thesis": dict(self.thesis),
                 "wall_s": self.wall_s, "saved": dict(self.saved), "rows": rows}
+
+    def figures(self) -> list:
+        """``[(caption, matplotlib figure)]`` for the report: the two extreme trials' Lyapunov
+        functions and errors over the frames (as Figures 6.3, 6.5, 6.7, 6.9, 6.11), every
+        trial's final error beside the thesis's, and the goal and difference images of the
+        trial that started farthest (as Figures 6.2, 6.4, 6.6, 6.8, 6.10)."""
+        from lie_reduce.kbvs.plots import (convergence_figure, extreme_trials,
+                                           final_error_figure, image_figure)
+        if not self.trajectories:
+            return []
+        doc = self.to_json()
+        name = f"Study {self.study or self.kernels} ({self.kernels} kernels)"
+        shown = extreme_trials(self.trajectories)
+
+        def start(i):
+            t = self.trajectories[i]
+            parts = [f"{t.position_cm[0]:.2f} cm"] if t.position_cm[0] > 0 else []
+            parts += [f"{t.roll_deg[0]:.2f} deg"] if t.roll_deg[0] > 0 else []
+            return f"trial {i} from {' and '.join(parts) or 'the goal'}"
+        which = " (solid) and ".join(start(i) for i in shown) + (" (dashed)" if len(shown) > 1
+                                                                 else "")
+        out = [(f"{name}: Lyapunov function of each controller term (left) and the errors of "
+                f"its DOFs relative to the goal (right) against the frames, for {which}, the "
+                f"farthest and the nearest start of {doc['trials']} (as the thesis's Figures "
+                f"6.3, 6.5, 6.7, 6.9, 6.11)", convergence_figure(self)),
+               (f"{name}: every trial's initial and final error ({doc['converged']} of "
+                f"{doc['trials']} converged), with the thesis's mean (dashed) and mean +- "
+                f"standard deviation (band) where it states them", final_error_figure(self))]
+        if self.images:
+            out.append((f"{name}: the goal image, and the goal minus the first and minus the "
+                        f"last frame of {start(self.image_trial)}, on one colour scale (as the "
+                        f"thesis's Figures 6.2, 6.4, 6.6, 6.8, 6.10)", image_figure(self.images)))
+        return out
 
     def summary(self) -> str:
         doc = self.to_json()
@@ -124,15 +163,33 @@ def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None) -> Kb
     result = KbvsResult(spec.name, kernel_set, seed, trajectories, experiment.success,
                         experiment.thesis, time.perf_counter() - started,
                         term_names=[" + ".join(t.kernels) + " -> " + ",".join(t.dofs)
-                                    for t in servo.terms])
+                                    for t in servo.terms], study=name)
+    if trajectories:
+        result.image_trial = extreme_trials(trajectories)[0]
+        result.images = _images(servo, trajectories[result.image_trial], seed,
+                                result.image_trial)
     if save is not None:
         result.saved = _save(result, Path(save))
     return result
 
 
+def _images(servo: Servo, trajectory, seed: int, index: int) -> dict:
+    """The goal image and the trial's first and last frames (the first with the trial's own
+    pixel noise); empty when the last pose no longer sees the scene."""
+    if trajectory.start is None or trajectory.end is None:
+        return {}
+    try:
+        first = servo.frame(trajectory.start, np.random.default_rng([seed, index]))
+        last = servo.frame(trajectory.end, np.random.default_rng([seed, index, 1]))
+    except ValueError:           # the camera left the scene: no final image to show
+        return {}
+    return {"goal": servo.goal_image.astype(np.float32), "initial": first.astype(np.float32),
+            "final": last.astype(np.float32)}
+
+
 def _save(result: KbvsResult, path: Path) -> dict:
     from lie_reduce.kbvs.plots import plot_trials
-    arrays = {}
+    arrays = {f"{k}_image": v for k, v in result.images.items()}
     for i, t in enumerate(result.trajectories):
         arrays[f"trial{i}_position_cm"] = t.position_cm
         arrays[f"trial{i}_roll_deg"] = t.roll_deg

@@ -34,7 +34,7 @@ from lie_reduce.kbvs.experiment import Servo, read_experiment, start_pose
 from lie_reduce.kbvs.motion import DOFS, TRANSLATIONS
 from lie_reduce.kbvs.runner import KbvsResult
 
-__all__ = ["run_domain", "run_sweep", "default_offsets", "GridResult"]
+__all__ = ["run_domain", "run_sweep", "default_offsets", "GridResult", "grid_figure"]
 
 
 def default_offsets(dofs) -> dict:
@@ -57,6 +57,13 @@ class GridResult:
     def to_json(self) -> dict:
         return {"experiment": self.experiment, "study": self.study, "axis": self.axis,
                 "cells": self.cells, "wall_s": self.wall_s, "saved": dict(self.saved)}
+
+    def figures(self) -> list:
+        """``[(caption, matplotlib figure)]`` for the report (:func:`grid_figure`)."""
+        trials = sorted({c["trials"] for c in self.cells})
+        return [(f"Study {self.study}: success rate, frames to stop and final position error "
+                 f"against the {self.axis} ({'/'.join(map(str, trials))} trials per point; "
+                 f"beyond the thesis, which asks for it in Chapter 7)", grid_figure(self))]
 
     def summary(self) -> str:
         parts = [f"{c['label']}={c['value']:g}: {c['converged']}/{c['trials']}"
@@ -119,10 +126,10 @@ def run_domain(spec, name, entry, *, runs=None, seed=0, progress=None, save=None
             result = KbvsResult(spec.name, kernel_set, seed, trajectories,
                                 experiment.success, {}, 0.0)
             cells.append(_cell(d, value, result))
-    out = GridResult(spec.name, name, "initial offset (cm or deg) per DOF", cells,
+    out = GridResult(spec.name, name, "initial offset per DOF (cm; deg for wz)", cells,
                      time.perf_counter() - started)
     if save is not None:
-        out.saved = _save_grid(out, Path(save), "initial offset (cm; deg for wz)")
+        out.saved = _save_grid(out, Path(save))
     return out
 
 
@@ -163,38 +170,47 @@ def run_sweep(spec, name, entry, *, runs=None, seed=0, progress=None, save=None)
     out = GridResult(spec.name, name, f"parameter {parameter}", cells,
                      time.perf_counter() - started)
     if save is not None:
-        out.saved = _save_grid(out, Path(save), parameter)
+        out.saved = _save_grid(out, Path(save))
     return out
 
 
-def _save_grid(result: GridResult, path: Path, xlabel: str) -> dict:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    labels = list(dict.fromkeys(c["label"] for c in result.cells))
-    arrays = {}
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.6))
-    for label in labels:
+def grid_figure(result: GridResult):
+    """Success rate, mean frames to stop and mean final position error against the values,
+    one line per DOF (domain) or one line (sweep)."""
+    from lie_reduce.kbvs.plots import pyplot_agg
+    plt = pyplot_agg()
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
+    for label in dict.fromkeys(c["label"] for c in result.cells):
         cells = [c for c in result.cells if c["label"] == label]
         x = np.array([c["value"] for c in cells])
-        rate = np.array([c["success_rate"] for c in cells])
-        frames = np.array([c["frames"]["mean"] for c in cells])
-        arrays[f"{label}_values"], arrays[f"{label}_success"] = x, rate
-        arrays[f"{label}_frames"] = frames
-        left.plot(x, rate, "o-", label=label)
-        right.plot(x, frames, "o-", label=label)
-    left.set_xlabel(xlabel)
-    left.set_ylabel("success rate")
-    left.set_ylim(-0.05, 1.05)
-    right.set_xlabel(xlabel)
-    right.set_ylabel("frames to stop (mean)")
-    left.legend()
+        axes[0].plot(x, [c["success_rate"] for c in cells], "o-", label=label)
+        axes[1].plot(x, [c["frames"]["mean"] for c in cells], "o-", label=label)
+        axes[2].semilogy(x, [max(c["final_error"]["position_cm"]["mean"], 1e-6) for c in cells],
+                         "o-", label=label)
+    for ax, ylabel in zip(axes, ("success rate", "frames to stop (mean)",
+                                 "final position error (cm, mean)")):
+        ax.set_xlabel(result.axis)
+        ax.set_ylabel(ylabel)
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _save_grid(result: GridResult, path: Path) -> dict:
+    from lie_reduce.kbvs.plots import pyplot_agg
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {}
+    for label in dict.fromkeys(c["label"] for c in result.cells):
+        cells = [c for c in result.cells if c["label"] == label]
+        arrays[f"{label}_values"] = np.array([c["value"] for c in cells])
+        arrays[f"{label}_success"] = np.array([c["success_rate"] for c in cells])
+        arrays[f"{label}_frames"] = np.array([c["frames"]["mean"] for c in cells])
+    np.savez_compressed(path, **arrays)
+    fig = grid_figure(result)
     fig.suptitle(f"{result.experiment}: {result.study}", fontsize=10)
     fig.tight_layout()
-    np.savez_compressed(path, **arrays)
     figure = path.with_suffix(".png")
     fig.savefig(figure, dpi=110)
-    plt.close(fig)
+    pyplot_agg().close(fig)
     return {"npz": str(path), "figure": str(figure)}

@@ -4,7 +4,10 @@ and studies of each spec, with the thesis's figures and a "thesis against lie_re
 ``report(specs, out_dir)`` runs every stage a spec has (:mod:`~lie_reduce.report.collect`),
 builds the sections that apply (:data:`~lie_reduce.report.sections.SECTIONS`) and writes
 ``<name>.html`` per spec and ``index.html``: CSS inline, figures as PNG data URIs, mathematics
-as MathML, no URL, so a report opens anywhere without a network.
+as MathML, no URL, so a report opens anywhere without a network. Every spec is read before any
+stage runs (a malformed one stops the run with nothing written); each page is then written
+whole as soon as its spec is done, and the index last, so a long rebuild that is interrupted
+keeps the pages it finished.
 
 Example
 -------
@@ -73,20 +76,24 @@ def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=N
     studies : names of the studies to run (default: every study in each spec's ``study:``)
     timing_steps : steps timed for the generated controller's ns per step (0: no timing)
     """
-    from lie_reduce import __version__
+    from lie_reduce import __version__, load_spec
     from lie_reduce.report.collect import collect
     from lie_reduce.report.page import index_page
     from lie_reduce.report.thesis import thesis_rows
     if isinstance(specs, (str, os.PathLike)):
         specs = [specs]
+    for path in specs:        # a malformed spec fails here, before hours of studies
+        load_spec(path)
     out = Path(out_dir)
     result = ReportResult(out)
-    pages, rows = {}, []
+    rows = []
     for path in specs:
         c = collect(path, runs=runs, seed=seed, progress=progress, studies=studies,
                     timing_steps=timing_steps)
         page, titles = build_spec_report(c, runs=runs, seed=seed)
-        pages[f"{c.name}.html"] = page
+        out.mkdir(parents=True, exist_ok=True)
+        _write(out / f"{c.name}.html", page)
+        result.files.append(out / f"{c.name}.html")
         result.collected[c.name] = c
         result.html[c.name] = page
         values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
@@ -98,9 +105,7 @@ def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=N
                      "agree": f"{sum(r.agrees for r in claims)} / {len(claims)}",
                      "sections": ", ".join(titles)})
     out.mkdir(parents=True, exist_ok=True)
-    pages["index.html"] = index_page(rows, version=__version__, runs_text=_runs_text(runs),
-                                     seed=seed)
-    for name, text in pages.items():
-        _write(out / name, text)
-        result.files.append(out / name)
+    _write(out / "index.html", index_page(rows, version=__version__,
+                                          runs_text=_runs_text(runs), seed=seed))
+    result.files.append(out / "index.html")
     return result

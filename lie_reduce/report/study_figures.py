@@ -145,7 +145,8 @@ def figure_campaign(run) -> list:
 
 
 def figure_generic(run) -> list:
-    """Up to three (runs x samples) arrays of the saved trajectories, first 40 runs each."""
+    """Up to three (rows x samples) arrays of the saved trajectories, a line for each of the
+    first 40 rows (a study that knows what its arrays mean offers ``figures()`` instead)."""
     out = []
     for key, arr in run.arrays.items():
         if not (isinstance(arr, np.ndarray) and arr.ndim == 2 and arr.shape[1] >= 3
@@ -157,7 +158,7 @@ def figure_generic(run) -> list:
         ax.set_xlabel("sample")
         ax.set_ylabel(key)
         out.append(render(fig, f"Study {run.name}: saved '{key}' over the samples "
-                               f"({min(40, len(arr))} of {len(arr)} runs)"))
+                               f"(first {min(40, len(arr))} of {len(arr)} rows)"))
         if len(out) == 3:
             break
     return out

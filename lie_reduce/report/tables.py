@@ -83,14 +83,31 @@ def kv_table(items, root: str, caption: str | None = None, math: bool = False) -
     return table(["field", "value"], rows, caption, cls="kv")
 
 
-def doc_tables(doc: dict, root: str) -> str:
-    """Any JSON document as tables: the scalars (and short lists) in one key/value table,
-    each mapping of mappings (e.g. a study's ``groups``) as a table with a row per entry,
-    other mappings as key/value tables of their own."""
+#: a list of records longer than this stays one (shortened) JSON cell
+MAX_RECORD_ROWS = 60
+
+
+def _records(value) -> bool:
+    """A list of flat mappings (e.g. a study's per-trial ``rows``): shown as a table."""
+    return (isinstance(value, list) and 0 < len(value) <= MAX_RECORD_ROWS
+            and all(isinstance(v, dict) and v and not any(isinstance(x, (dict, list))
+                                                          for x in v.values()) for v in value))
+
+
+def doc_tables(doc: dict, root: str, caption: str | None = None) -> str:
+    """Any JSON document as tables: the scalars (and short lists) in one key/value table
+    (captioned ``caption``), each mapping of mappings (e.g. a study's ``groups``) and each
+    short list of flat mappings (e.g. per-trial ``rows``) as a table with a row per entry,
+    other mappings as key/value tables of their own, captioned by their key."""
     scalars, parts = [], []
     for key, value in doc.items():
         src = f"{root}.{key}"
-        if isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
+        if _records(value):
+            columns = list(dict.fromkeys(c for v in value for c in v))
+            rows = [[value_cell(entry[c], f"{src}.{i}.{c}") if c in entry else "<td></td>"
+                     for c in columns] for i, entry in enumerate(value)]
+            parts.append(table(columns, rows, caption=key, cls="wide"))
+        elif isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
             columns = []
             for v in value.values():
                 columns += [c for c in v if c not in columns and not isinstance(v[c], dict)]
@@ -102,9 +119,9 @@ def doc_tables(doc: dict, root: str) -> str:
                     for name, entry in value.items()]
             parts.append(table([key, *columns], rows, caption=key, cls="wide"))
         elif isinstance(value, dict):
-            parts.append(doc_tables(value, src).replace("<table", f"<table data-of=\"{key}\"", 1)
-                         if value else "")
+            parts.append(doc_tables(value, src, caption=key)
+                         .replace("<table", f"<table data-of=\"{key}\"", 1) if value else "")
         else:
             scalars.append((key, value))
-    head = kv_table(scalars, root) if scalars else ""
+    head = kv_table(scalars, root, caption) if scalars else ""
     return head + "".join(parts)
