@@ -147,6 +147,13 @@ def test_generated_observer_controller_matches_python_in_the_loop(obs, spec, tmp
     estimate = casadi.Function.load(str(result.files["casadi_estimate"]))
     state, _u, _code = c.step(c.init([-2.0, 1.0, 0.5]), [-2.1, 1.2, 1.4])
     assert np.max(np.abs(np.asarray(estimate(state)).ravel() - c.estimate(state))) < 1e-12
+    # the studies' shared library: compiled once per spec file, the same step as this one
+    from lie_reduce.codegen.observer import compiled_observer
+    shared = compiled_observer(obs)
+    assert compiled_observer(obs) is shared
+    s1, u1, k1 = shared.step(c.init([-2.0, 1.0, 0.5]), [-2.1, 1.2, 1.4])
+    s2, u2, k2 = c.step(c.init([-2.0, 1.0, 0.5]), [-2.1, 1.2, 1.4])
+    assert k1 == k2 == 0 and np.array_equal(s1, s2) and np.array_equal(u1, u2)
 
 
 @pytest.mark.parametrize("reduced", ["ekf", "luenberger"])

@@ -39,7 +39,7 @@ from lie_reduce.codegen.functions import controller_functions
 from lie_reduce.codegen.loader import CompiledController, compile_shared
 
 __all__ = ["ObserverFunctions", "observer_functions", "codegen_observer", "load_observer",
-           "CompiledObserver", "memory_to_state"]
+           "compiled_observer", "CompiledObserver", "memory_to_state"]
 
 
 @dataclass(frozen=True)
@@ -246,3 +246,28 @@ def load_observer(result: CodegenResult, build_dir=None, flags=CFLAGS) -> Compil
     lib = compile_shared(result.c_sources, build / f"lib{result.name}_{result.observer}.so",
                          flags, extra=(f"-I{result.out_dir}",))
     return CompiledObserver(lib, result)
+
+
+_COMPILED: dict = {}
+
+
+def compiled_observer(obs) -> CompiledObserver:
+    """The generated C observer-controller of ``obs`` (a
+    :class:`~lie_reduce.observers.coupled.CoupledObserver`), compiled once per spec file
+    (path, modification time) and reduced observer, so that every study of a process that runs
+    it in the loop shares one library; a spec not read from a file is compiled each time."""
+    import os
+    path = Path(obs.spec.file)
+    key = ((str(path.resolve()), os.stat(path).st_mtime_ns, obs.planar.observer)
+           if path.is_file() else None)
+    if key is not None and key in _COMPILED:
+        return _COMPILED[key][0]
+    tmp = tempfile.TemporaryDirectory(prefix="lie_reduce_observer_")
+    compiled = load_observer(codegen_observer(obs.spec, Path(tmp.name) / "src", observer=obs),
+                             Path(tmp.name) / "build")
+    if key is not None:
+        _COMPILED[key] = (compiled, tmp)       # the directory lives as long as the library
+    else:
+        compiled._build_dir = tmp              # removed when the library object goes
+    return compiled
+

@@ -20,7 +20,6 @@ quarter of the length).
 """
 from __future__ import annotations
 
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -254,28 +253,26 @@ def run_asymptotic(spec, name, entry, *, runs=None, seed=0, progress=None, save=
 
 def run_generated(spec, name, entry, *, runs=None, seed=0, progress=None, save=None):
     """Kind ``generated``: the generated C observer-controller in the loop beside Python."""
-    from lie_reduce.codegen.observer import codegen_observer, load_observer
+    from lie_reduce.codegen.observer import compiled_observer
     t0 = time.perf_counter()
     obs, (start, offset, length, noise, seeds, window, angular), system, chart, measured = \
         _prepare(spec, name, entry)
     seeds = int(runs or seeds)
-    with tempfile.TemporaryDirectory(prefix="lie_reduce_obs_") as tmp:
-        compiled = load_observer(codegen_observer(spec, Path(tmp) / "src", observer=obs),
-                                 Path(tmp) / "build")
-        g0 = obs._chart_pose_np(*start)
-        errors, du, dpose, flags = [], 0.0, 0.0, 0
-        for s in range(seeds):
-            truth, poses_c, u_c, _e, f = closed_loop(compiled, system, chart, g0, start, offset,
-                                                     length, noise, seed, s, measured)
-            _t, poses_p, u_p, _e2, f2 = closed_loop(obs, system, chart, g0, start, offset,
-                                                    length, noise, seed, s, measured)
-            du = max(du, float(np.max(np.abs(u_c - u_p))))
-            dpose = max(dpose, float(np.max(np.abs(poses_c - poses_p))))
-            est = np.array([chart(p, t) for p, t in zip(poses_c, truth)])
-            errors.append(_wrap(est - truth, angular))
-            flags |= f | f2
-            if progress is not None:
-                progress(s + 1, seeds)
+    compiled = compiled_observer(obs)
+    g0 = obs._chart_pose_np(*start)
+    errors, du, dpose, flags = [], 0.0, 0.0, 0
+    for s in range(seeds):
+        truth, poses_c, u_c, _e, f = closed_loop(compiled, system, chart, g0, start, offset,
+                                                 length, noise, seed, s, measured)
+        _t, poses_p, u_p, _e2, f2 = closed_loop(obs, system, chart, g0, start, offset,
+                                                length, noise, seed, s, measured)
+        du = max(du, float(np.max(np.abs(u_c - u_p))))
+        dpose = max(dpose, float(np.max(np.abs(poses_c - poses_p))))
+        est = np.array([chart(p, t) for p, t in zip(poses_c, truth)])
+        errors.append(_wrap(est - truth, angular))
+        flags |= f | f2
+        if progress is not None:
+            progress(s + 1, seeds)
     im = obs.immersion
     result = AsymptoticResult(name, im.coordinates, im.reduced, angular, noise, obs.step_size,
                               seeds, np.array(errors), window, time.perf_counter() - t0, flags,

@@ -31,8 +31,6 @@ Entry fields: ``kind``, ``runs``, ``start_error`` {x, pitch_deg, roll_deg}, ``ka
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,7 +46,6 @@ FIELDS = ("kind", "runs", "start_error", "kappa_spread", "hardware", "method", "
           "compensation")
 COMPENSATION = ("full", "flips")
 START_FIELDS = ("x", "pitch_deg", "roll_deg")
-_COMPILED: dict = {}
 
 
 @dataclass
@@ -173,26 +170,12 @@ def _settings(spec, name, entry):
             "hardware": entry.get("hardware")}
 
 
-def _compiled(obs):
-    """The generated observer-controller, compiled once per spec file (path, mtime)."""
-    from lie_reduce.codegen.observer import codegen_observer, load_observer
-    path = Path(obs.spec.file)
-    key = (str(path.resolve()), os.stat(path).st_mtime_ns) if path.is_file() else None
-    if key is not None and key in _COMPILED:
-        return _COMPILED[key][0]
-    tmp = tempfile.TemporaryDirectory(prefix="lie_reduce_integrated_")
-    compiled = load_observer(codegen_observer(obs.spec, Path(tmp.name) / "src", observer=obs),
-                             Path(tmp.name) / "build")
-    if key is not None:
-        _COMPILED[key] = (compiled, tmp)       # the directory lives as long as the library
-    return compiled
-
-
 class _Context:
     """What every run of a study shares: observer, flip, scenario, hardware, first plan."""
 
     def __init__(self, spec, name, entry, kind):
         from lie_reduce.check import as_spec
+        from lie_reduce.codegen.observer import compiled_observer
         from lie_reduce.observers.asymptotic_study import ChartInverse
         from lie_reduce.observers.coupled import coupled_observer
         from lie_reduce.observers.flip import measurement_function, read_flip
@@ -233,7 +216,7 @@ class _Context:
         self.kappa = self.scenario.kappa
         self.samples = int(math.floor(self.scenario.max_length / self.step + 1e-9))
         self.initial_plan = plan(self.scenario, method=self.method)
-        self.controller = _compiled(obs) if kind == "integrated" else None
+        self.controller = compiled_observer(obs) if kind == "integrated" else None
 
     def start(self, run: int, seed: int):
         """(true start pose, plant kappa, initial mode) of run ``run``."""
