@@ -587,6 +587,8 @@ def test_trivial_subgroup_is_reported_and_still_reduced():
     assert sp.expand(red.task_reduced - (r3**2 + r4**2 + 1 - r1)) == 0
     # no controller here (the drift's rate is not in the inputs' span): said in the notes
     assert red.controller is None and any("controller" in n for n in red.notes)
+    # and how to get one
+    assert any("no controller" in n and "name an 'output:'" in n for n in red.notes)
 
 
 def _with_projection(*items):

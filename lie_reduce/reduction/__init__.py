@@ -209,7 +209,9 @@ def _controller(spec, B, reduced, phi_B, gain, values, group, notes):
         notes.append(f"damping on phi_B does not apply ({reason}); the controller linearises "
                      f"the output instead")
         return controller
-    notes.append(f"no controller: {reason}")
+    notes.append(f"no controller: {reason}; to get one, name an 'output:' whose relative "
+                 f"degree on B is dim B (it is then linearised), or add to the task a term "
+                 f"the inputs change directly (as the heading term of thesis (5.9))")
     return None
 
 
