@@ -116,6 +116,29 @@ def test_each_page_is_written_when_its_spec_is_done(tmp_path):
     assert seen["pages"] == ["cart_circle.html"]
     assert [p.name for p in result.files] == ["cart_circle.html", "cart_line.html",
                                               "index.html"]
+    # rebuilding one page keeps the other listed in the index, with its own row
+    before = _parse((out / "index.html").read_text(encoding="utf-8"))
+    lie_reduce.report([CART], out, studies=[], timing_steps=0)
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert 'href="cart_circle.html"' in index and 'href="cart_line.html"' in index
+    assert _parse(index).attributes == before.attributes
+    assert "9 / 9" in index          # cart_line's thesis rows, read from its page
+
+
+def test_records_with_nested_fields_become_a_table_whose_cells_point_into_the_json():
+    from lie_reduce.report.tables import doc_tables
+    doc = {"cells": [{"label": "vx", "value": 4.0, "frames": {"mean": 95.5, "std": 7.0},
+                      "final": {"cm": {"mean": 0.02}}},
+                     {"label": "vy", "value": 8.0, "frames": {"mean": 99.0, "std": 1.0},
+                      "final": {"cm": {"mean": 0.5}}}],
+           "runs": [{"x": [1, 2]}]}      # a list inside: stays one JSON cell
+    cells = _parse(doc_tables(doc, "studies.d")).cells
+    by_src = {c["data-src"]: c for c in cells}
+    assert by_src["studies.d.cells.1.final.cm.mean"]["data-value"] == "0.5"
+    for src, cell in by_src.items():
+        if "data-value" in cell and src.startswith("studies.d.cells"):
+            assert json.loads(cell["data-value"]) == resolve({"studies": {"d": doc}}, src)
+    assert json.loads(by_src["studies.d.runs"]["text"]) == doc["runs"]
 
 
 @pytest.mark.parametrize("which", ["cart", "needle"])

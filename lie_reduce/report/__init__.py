@@ -41,9 +41,26 @@ def build_spec_report(collected, *, runs=None, seed=0) -> tuple:
     from lie_reduce.report.page import spec_page
     from lie_reduce.report.sections import SECTIONS
     sections = [s for s in (fn(collected) for fn in SECTIONS) if s is not None]
+    titles = [t for t, _ in sections]
     page = spec_page(collected.name, getattr(collected.spec, "description", "") or "",
-                     sections, version=__version__, runs_text=_runs_text(runs), seed=seed)
-    return page, [t for t, _ in sections]
+                     sections, version=__version__, runs_text=_runs_text(runs), seed=seed,
+                     index_row=_index_row(collected, titles, runs, seed))
+    return page, titles
+
+
+def _index_row(c, titles, runs, seed) -> dict:
+    """The page's row of the index: what it shows and how it was made."""
+    from lie_reduce import __version__
+    from lie_reduce.report.thesis import thesis_rows
+    values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
+    gain = ((c.reduce or {}).get("controller") or {}).get("gain")
+    claims = thesis_rows(c.name, c.docs(), {"gain": gain, "values": values})
+    return {"file": f"{c.name}.html", "name": c.name,
+            "description": getattr(c.spec, "description", "") or "",
+            "group": c.spec.group.name,
+            "agree": f"{sum(r.agrees for r in claims)} / {len(claims)}",
+            "sections": ", ".join(titles),
+            "made": f"lie_reduce {__version__}, {_runs_text(runs)}, seed {seed}"}
 
 
 def _runs_text(runs) -> str:
@@ -64,7 +81,8 @@ def _write(path: Path, text: str) -> None:
 
 def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=None,
            studies=None, timing_steps: int = 200_000) -> ReportResult:
-    """Write ``out_dir/<name>.html`` for each spec file and ``out_dir/index.html``.
+    """Write ``out_dir/<name>.html`` for each spec file and ``out_dir/index.html``, which lists
+    every report in ``out_dir`` (these and any written before).
 
     Parameters
     ----------
@@ -78,34 +96,25 @@ def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=N
     """
     from lie_reduce import __version__, load_spec
     from lie_reduce.report.collect import collect
-    from lie_reduce.report.page import index_page
-    from lie_reduce.report.thesis import thesis_rows
+    from lie_reduce.report.page import index_page, index_rows
     if isinstance(specs, (str, os.PathLike)):
         specs = [specs]
     for path in specs:        # a malformed spec fails here, before hours of studies
         load_spec(path)
     out = Path(out_dir)
     result = ReportResult(out)
-    rows = []
     for path in specs:
         c = collect(path, runs=runs, seed=seed, progress=progress, studies=studies,
                     timing_steps=timing_steps)
-        page, titles = build_spec_report(c, runs=runs, seed=seed)
+        page, _titles = build_spec_report(c, runs=runs, seed=seed)
         out.mkdir(parents=True, exist_ok=True)
         _write(out / f"{c.name}.html", page)
         result.files.append(out / f"{c.name}.html")
         result.collected[c.name] = c
         result.html[c.name] = page
-        values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
-        gain = ((c.reduce or {}).get("controller") or {}).get("gain")
-        claims = thesis_rows(c.name, c.docs(), {"gain": gain, "values": values})
-        rows.append({"file": f"{c.name}.html", "name": c.name,
-                     "description": getattr(c.spec, "description", "") or "",
-                     "group": c.spec.group.name,
-                     "agree": f"{sum(r.agrees for r in claims)} / {len(claims)}",
-                     "sections": ", ".join(titles)})
     out.mkdir(parents=True, exist_ok=True)
-    _write(out / "index.html", index_page(rows, version=__version__,
-                                          runs_text=_runs_text(runs), seed=seed))
+    # every report in the folder, also those of earlier runs: rebuilding one spec's page
+    # keeps the others listed
+    _write(out / "index.html", index_page(index_rows(out), version=__version__))
     result.files.append(out / "index.html")
     return result

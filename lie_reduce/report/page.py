@@ -1,12 +1,26 @@
 """One self-contained HTML page per spec, and the index: CSS inline, pictures as data URIs,
-mathematics as MathML, no URL of any kind (jinja2 templates with autoescape)."""
+mathematics as MathML, no URL of any kind (jinja2 templates with autoescape).
+
+Each spec page carries its own index row (``<meta name="lie-reduce-index">``, JSON), so the
+index lists every report in the folder, also those an earlier run wrote (:func:`index_rows`).
+
+>>> row = {"file": "a.html", "name": "a", "description": "", "group": "SE2", "agree": "1 / 1",
+...        "sections": "Spec", "made": "seed 0"}
+>>> index_rows_of(spec_page("a", "", [], version="0", runs_text="x", seed=0, index_row=row))
+{'file': 'a.html', 'name': 'a', 'description': '', 'group': 'SE2', 'agree': '1 / 1', 'sections': 'Spec', 'made': 'seed 0'}
+"""
 from __future__ import annotations
 
+import html
+import json
 import re
+from pathlib import Path
 
 import jinja2
 
-__all__ = ["spec_page", "index_page", "anchor"]
+__all__ = ["spec_page", "index_page", "anchor", "index_rows", "index_rows_of"]
+
+_ROW_META = re.compile(r'<meta name="lie-reduce-index" content="([^"]*)">')
 
 CSS = """
 
@@ -32,7 +46,8 @@ _ENV = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
 _SPEC = _ENV.from_string("""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{{ name }}: lie_reduce report</title>
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<style>{{ css }}</style></head><body>
+{% if index_row %}<meta name="lie-reduce-index" content="{{ index_row }}">
+{% endif %}<style>{{ css }}</style></head><body>
 <p class="small"><a href="index.html">all reports</a></p>
 <h1>{{ name }}</h1>
 <p>{{ description }}</p>
@@ -47,11 +62,13 @@ Every number in the tables is a field of this run's JSON output of <code>reduce<
 _INDEX = _ENV.from_string("""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>lie_reduce reports</title>
 <style>{{ css }}</style></head><body><h1>lie_reduce reports</h1>
-<p class="small">lie_reduce {{ version }}; studies run with {{ runs_text }}, seed {{ seed }}.</p>
+<p class="small">Every report in this folder; index written by lie_reduce {{ version }}. Each row
+says how its page was made.</p>
 <table class="wide"><thead><tr><th>report</th><th>system</th><th>group</th>
-<th>thesis statements agreeing</th><th>sections</th></tr></thead><tbody>
+<th>thesis statements agreeing</th><th>sections</th><th>made with</th></tr></thead><tbody>
 {% for r in rows %}<tr><td><a href="{{ r.file }}">{{ r.name }}</a></td><td>{{ r.description }}</td>
-<td>{{ r.group }}</td><td class="num">{{ r.agree }}</td><td>{{ r.sections }}</td></tr>{% endfor %}
+<td>{{ r.group }}</td><td class="num">{{ r.agree }}</td><td>{{ r.sections }}</td>
+<td>{{ r.made }}</td></tr>{% endfor %}
 </tbody></table></body></html>
 """)
 
@@ -61,13 +78,38 @@ def anchor(title: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
 
 
-def spec_page(name, description, sections, *, version, runs_text, seed) -> str:
-    """``sections``: list of (title, html body)."""
+def spec_page(name, description, sections, *, version, runs_text, seed,
+              index_row: dict | None = None) -> str:
+    """``sections``: list of (title, html body); ``index_row``: this page's row of the index
+    (kept in the page, see :func:`index_rows`)."""
     return _SPEC.render(name=name, description=description, css=CSS, version=version,
                         runs_text=runs_text, seed=seed,
+                        index_row=json.dumps(index_row) if index_row else "",
                         sections=[{"title": t, "anchor": anchor(t), "body": b}
                                   for t, b in sections])
 
 
-def index_page(rows, *, version, runs_text, seed) -> str:
-    return _INDEX.render(rows=rows, css=CSS, version=version, runs_text=runs_text, seed=seed)
+def index_rows_of(page: str) -> dict | None:
+    """The index row a spec page carries, or None (not a lie_reduce page, or an older one)."""
+    m = _ROW_META.search(page)
+    if m is None:
+        return None
+    try:
+        return json.loads(html.unescape(m.group(1)))
+    except ValueError:
+        return None
+
+
+def index_rows(folder) -> list:
+    """The index rows of every spec page in ``folder``, by name."""
+    rows = []
+    for path in sorted(Path(folder).glob("*.html")):
+        if path.name != "index.html":
+            row = index_rows_of(path.read_text(encoding="utf-8"))
+            if row is not None:
+                rows.append({**row, "file": path.name})
+    return sorted(rows, key=lambda r: r["name"])
+
+
+def index_page(rows, *, version) -> str:
+    return _INDEX.render(rows=rows, css=CSS, version=version)

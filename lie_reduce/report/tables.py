@@ -87,11 +87,32 @@ def kv_table(items, root: str, caption: str | None = None, math: bool = False) -
 MAX_RECORD_ROWS = 60
 
 
-def _records(value) -> bool:
-    """A list of flat mappings (e.g. a study's per-trial ``rows``): shown as a table."""
-    return (isinstance(value, list) and 0 < len(value) <= MAX_RECORD_ROWS
-            and all(isinstance(v, dict) and v and not any(isinstance(x, (dict, list))
-                                                          for x in v.values()) for v in value))
+def _flat(record: dict, prefix: str = "") -> dict | None:
+    """``{"a": 1, "b": {"c": 2}}`` -> ``{"a": 1, "b.c": 2}``; None if a value is a list
+    (not a table cell). The dotted names are also the JSON paths below the record."""
+    out = {}
+    for key, value in record.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            inner = _flat(value, name + ".")
+            if inner is None:
+                return None
+            out.update(inner)
+        elif isinstance(value, list):
+            return None
+        else:
+            out[name] = value
+    return out
+
+
+def _records(value) -> list | None:
+    """A short list of mappings of scalars, nested or not (a study's per-trial ``rows``, a
+    sweep's ``cells``), flattened: shown as a table with a row per entry."""
+    if not (isinstance(value, list) and 0 < len(value) <= MAX_RECORD_ROWS
+            and all(isinstance(v, dict) and v for v in value)):
+        return None
+    flat = [_flat(v) for v in value]
+    return None if any(f is None for f in flat) else flat
 
 
 def doc_tables(doc: dict, root: str, caption: str | None = None) -> str:
@@ -102,10 +123,11 @@ def doc_tables(doc: dict, root: str, caption: str | None = None) -> str:
     scalars, parts = [], []
     for key, value in doc.items():
         src = f"{root}.{key}"
-        if _records(value):
-            columns = list(dict.fromkeys(c for v in value for c in v))
+        records = _records(value)
+        if records:
+            columns = list(dict.fromkeys(c for v in records for c in v))
             rows = [[value_cell(entry[c], f"{src}.{i}.{c}") if c in entry else "<td></td>"
-                     for c in columns] for i, entry in enumerate(value)]
+                     for c in columns] for i, entry in enumerate(records)]
             parts.append(table(columns, rows, caption=key, cls="wide"))
         elif isinstance(value, dict) and value and all(isinstance(v, dict) for v in value.values()):
             columns = []
