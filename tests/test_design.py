@@ -237,3 +237,51 @@ def test_shared_contract_check_design(name):
     out = subprocess.run([sys.executable, str(contract), "design", f"derivations/{name}.yaml"],
                          env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and "contract: ok" in out.stdout, out.stdout + out.stderr
+
+
+LINE = """name: slanted
+group: SE2
+parameters: {a: 0.5, c: 1}
+system: {drift: [1, 0, 0], inputs: {w: [0, 0, 1]}}
+chart: planar
+output: OUTPUT
+task: 0.5 * (sin(a) * p[0] - cos(a) * p[1] + c)**2 + (1 - (cos(a) * e1 + sin(a) * e2).T @ R @ e1)
+design: {step: 0.05, poles: POLES, observer: luenberger, observer_poles: OBS, noise: 0.01}
+"""
+
+
+def test_region_is_about_the_task_point_off_the_chart_origin():
+    """A line that misses the origin: the loop rests where s(q*) = 0, not at q = 0, and the
+    certified bounds are the exact reach of S = {V <= c} from q* in each direction."""
+    d = lie_reduce.design(LINE.replace("OUTPUT", "sin(a) * p[0] - cos(a) * p[1] + c")
+                          .replace("POLES", "[-1, -2]").replace("OBS", "[-6, -7]"))
+    fl, region = d.linearization, d.region
+    from lie_reduce.bridge import numeric_function
+    s_of_q = numeric_function(list(fl.coordinates), fl.state, d.values)
+    q_star = np.array([region.center[str(n)] for n in fl.state])
+    assert np.max(np.abs(s_of_q(*q_star))) < 1e-9
+    a, c = 0.5, 1.0
+    assert np.sin(a) * q_star[0] - np.cos(a) * q_star[1] + c == pytest.approx(0, abs=1e-9)
+    assert np.cos(q_star[2] - a) == pytest.approx(1)          # heading along the line
+
+    def V(q):
+        s = np.asarray(region.scale) * s_of_q(*q)
+        e = s.copy()
+        e[0] = 0.0
+        return region.a * s @ region.P @ s + region.b * e @ region.R @ e
+    for i, name in enumerate(fl.state):
+        b = region.bounds[str(name)]
+        assert b > 0
+        inside = [V(q_star + sign * b * np.eye(3)[i]) for sign in (1, -1)]
+        beyond = [V(q_star + sign * 1.001 * b * np.eye(3)[i]) for sign in (1, -1)]
+        assert max(inside) <= region.c * (1 + 1e-9) and max(beyond) > region.c
+
+
+def test_an_output_that_cannot_be_zero_is_a_one_line_design_error(tmp_path, capsys):
+    bad = tmp_path / "never_zero.yaml"
+    # 2 + cos(theta): relative degree 1 almost everywhere, and never zero
+    bad.write_text(LINE.replace("OUTPUT", "2 + R[0, 0]").replace("POLES", "[-1]")
+                   .replace("OBS", "[-5]"))
+    assert main(["design", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "output" in err and "have no zero" in err

@@ -23,8 +23,8 @@ from lie_reduce.design.feedback import FeedbackLinearization, NotLinearizable, f
 from lie_reduce.design.observers import (discrete_feedback, discretize, luenberger_lqg,
                                          state_feedback)
 from lie_reduce.design.options import DesignOptions, read_options
-from lie_reduce.design.roa import (RegionOfAttraction, best_scaled_region, empirical_bounds,
-                                   region_of_attraction)
+from lie_reduce.design.roa import (NoTaskPoint, RegionOfAttraction, best_scaled_region,
+                                   empirical_bounds, region_of_attraction)
 from lie_reduce.design.robust import RobustForm, robust_normal_form
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction import Reduction, reduce
@@ -196,7 +196,10 @@ def design(spec, regions: bool = True) -> Design:
                 "L": np.asarray(obs.Ld).reshape(-1, 1)}
     region = scaled = empirical = None
     if regions:
-        region = region_of_attraction(fl, K, L, values)
+        try:
+            region = region_of_attraction(fl, K, L, values)
+        except NoTaskPoint as exc:
+            raise DesignError(str(exc), file=spec.file, field="output") from None
         slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
         if fl.inverse is not None:
             empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)

@@ -31,6 +31,11 @@ def design_text(d) -> str:
         return "\n".join(out)
     out.append(f"region of attraction (3.3.2)  d = {roa.d:.6g} (bound {roa.d_bound:.6g} from the "
                f"singular set), c = {roa.c:.4g}, a = {roa.a:g}, b = {roa.b:.4g}")
+    center = roa.center or {}
+    if any(v != 0 for v in center.values()):
+        out.append("  about the task point q* = ("
+                   + ", ".join(f"{k} = {v:.6g}" for k, v in center.items())
+                   + "): each bound is |q_i - q*_i|, the others at q*")
     out.append("  certified alone: " + ", ".join(f"|{k}| <= {v:.4g}" for k, v in roa.bounds.items()))
     sc = d.scaled_region
     out.append(f"  in T s, T = diag({', '.join(f'{t:.4g}' for t in sc.scale)}): d = {sc.d:.4g}, "

@@ -6,8 +6,10 @@ singular set (a constrained minimisation, not a typed formula). With (A - BK)^T 
 -I, (A - LC)^T R + R(A - LC) = -I and Q = K^T B^T P^2 B K, V = a s^T P s + b e^T R e
 decreases for b > a lambda_max(Q); with eps = min(a lambda_min(P), b lambda_min(R)) and
 c = eps d^2 the set S = {V <= c} keeps s and its estimate in the valid ball. The bounds on
-each coordinate alone (others zero, the estimate seeded with the measured output and zeros, as
-in 3.4.1) state S in physical units.
+each coordinate alone (the others at the task point q*, the estimate seeded with the measured
+output and zeros, as in 3.4.1) state S in physical units: the largest |q_i - q*_i|, in either
+direction. q* is the zero of s(q) nearest the chart's origin (for the needle q* = 0; for a
+task such as a line off the origin it is not).
 """
 from __future__ import annotations
 
@@ -17,6 +19,43 @@ from lie_reduce.design._control import control
 import numpy as np
 
 from lie_reduce.bridge import numeric_function
+
+
+class NoTaskPoint(ValueError):
+    """The linearising coordinates s(q) have no zero near the chart's origin."""
+
+
+def task_point(fl, values: dict, starts: int = 16, seed: int = 0) -> np.ndarray:
+    """q* with s(q*) = 0 (where the designed loop comes to rest): 0 itself when s(0) = 0, else
+    the zero nearest the chart's origin that least squares finds from 0 and from ``starts``
+    random points in [-1, 1]^n (a zero where |s| is flat at 0 needs the others). Raises
+    :class:`NoTaskPoint` if none is found."""
+    from scipy.optimize import least_squares
+    s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
+    n = len(fl.state)
+    if np.all(np.abs(s_of_q(*np.zeros(n))) <= 1e-12):
+        return np.zeros(n)
+    rng = np.random.default_rng(seed)
+    found, least = [], np.inf
+    for q0 in [np.zeros(n)] + [rng.uniform(-1.0, 1.0, n) for _ in range(starts)]:
+        sol = least_squares(lambda q: np.asarray(s_of_q(*q), dtype=float).ravel(), q0,
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        residual = float(np.max(np.abs(sol.fun)))
+        least = min(least, residual)
+        if residual <= 1e-9:
+            found.append(np.asarray(sol.x, dtype=float))
+    if not found:
+        raise NoTaskPoint(f"the linearising coordinates s = ({', '.join(map(str, fl.coordinates))}) "
+                          f"have no zero near the chart's origin (the smallest |s| found from "
+                          f"{starts + 1} starts is {least:.3g}): the output cannot be held at "
+                          f"zero")
+    return min(found, key=lambda q: float(np.linalg.norm(q)))
+
+
+def _along(center, i, t) -> np.ndarray:
+    q = np.array(center, dtype=float)
+    q[i] += t
+    return q
 
 
 @dataclass(frozen=True)
@@ -29,13 +68,15 @@ class RegionOfAttraction:
     epsilon: float
     P: np.ndarray
     R: np.ndarray
-    bounds: dict                # coordinate -> largest |q_i| alone that starts in S
+    bounds: dict                # coordinate -> largest |q_i - q*_i| alone that starts in S
     scale: tuple                # T = diag(scale): the analysis is in T s (1s: the thesis's s)
+    center: dict = None         # coordinate -> q*_i, the task point the bounds are about
 
     def to_json(self) -> dict:
         return {"d": self.d, "d_bound": self.d_bound, "a": self.a, "b": self.b, "c": self.c,
                 "epsilon": self.epsilon, "P": self.P.tolist(), "R": self.R.tolist(),
-                "bounds": self.bounds, "scale": list(self.scale)}
+                "bounds": self.bounds, "scale": list(self.scale),
+                "center": dict(self.center or {})}
 
 
 def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int = 0) -> float:
@@ -93,18 +134,21 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: fl
         e[0] = 0.0                 # the estimate seeded with the measured output, as 3.4.1
         return a * s @ P @ s + b * e @ R @ e
 
+    center = task_point(fl, values)
     bounds = {}
     for i, name in enumerate(fl.state):
-        def excess(t, i=i):
-            q = np.zeros(len(fl.state))
-            q[i] = t
-            return V(q) - c
-        hi = 1.0
-        while excess(hi) < 0 and hi < 1e6:
-            hi *= 2
-        bounds[str(name)] = float(brentq(excess, 0.0, hi)) if excess(hi) > 0 else float(hi)
+        reach = []
+        for sign in (1.0, -1.0):
+            def excess(t, i=i, sign=sign):
+                return V(_along(center, i, sign * t)) - c
+            hi = 1.0
+            while excess(hi) < 0 and hi < 1e6:
+                hi *= 2
+            reach.append(float(brentq(excess, 0.0, hi)) if excess(hi) > 0 else float(hi))
+        bounds[str(name)] = min(reach)
     return RegionOfAttraction(float(d), float(d_bound), a, float(b), float(c), float(eps),
-                              P, R, bounds, tuple(float(t) for t in T))
+                              P, R, bounds, tuple(float(t) for t in T),
+                              {str(n): float(v) for n, v in zip(fl.state, center)})
 
 
 def best_scaled_region(fl, K, L, values, rate: float, reference: dict | None = None):
@@ -179,26 +223,43 @@ class ClosedLoop:
 
 def empirical_bounds(fl, system, K, L, values, horizon: float, tol: float = 1e-3,
                      steps: int = 12) -> dict:
-    """Largest |q_i| alone (others zero, estimate seeded as 3.4.1) from which the simulated
-    closed loop converges: ||s|| falls below ``tol`` of its start by ``horizon``, with no
-    singularity on the way. ``system`` is (drift, input_field) in the state of ``fl``.
+    """Largest |q_i - q*_i| alone, in either direction (the others at the task point q*,
+    estimate seeded as 3.4.1) from which the simulated closed loop converges: ||s|| falls
+    below ``tol`` of its start by ``horizon``, with no singularity on the way. ``system`` is
+    (drift, input_field) in the state of ``fl``.
     """
     loop = ClosedLoop(fl, system, K, L, values)
-    n = loop.n
+    center = task_point(fl, values)
 
     def converges(i, t) -> bool:
-        q = np.zeros(n)
-        q[i] = t
+        q = _along(center, i, t)
         start = max(float(np.linalg.norm(loop.s_of_q(*q))), 1e-6)
         return loop.final_s(q, horizon) <= tol * start
 
-    bounds = {}
-    for i, name in enumerate(fl.state):
+    def reach(i, sign) -> float:
         lo, hi = 0.0, 1.0
-        while converges(i, hi) and hi < 1e4:
+        while converges(i, sign * hi) and hi < 1e4:
             lo, hi = hi, hi * 2
         for _ in range(steps):
             mid = (lo + hi) / 2
-            lo, hi = (mid, hi) if converges(i, mid) else (lo, mid)
-        bounds[str(name)] = lo
+            lo, hi = (mid, hi) if converges(i, sign * mid) else (lo, mid)
+        return lo
+
+    bounds = {}
+    for i, name in enumerate(fl.state):
+        plus = reach(i, 1.0)
+        # the other direction only needs checking up to the first's reach
+        bounds[str(name)] = plus if plus == 0.0 else min(plus, _reach_below(converges, i, plus,
+                                                                            steps))
     return bounds
+
+
+def _reach_below(converges, i, limit: float, steps: int) -> float:
+    """The largest t <= limit with convergence from -t (bisection), ``limit`` if it converges."""
+    if converges(i, -limit):
+        return limit
+    lo, hi = 0.0, limit
+    for _ in range(steps):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if converges(i, -mid) else (lo, mid)
+    return lo

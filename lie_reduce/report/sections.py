@@ -13,7 +13,7 @@ from lie_reduce.errors import SpecError
 from lie_reduce.report.design_figures import closed_loop_figure, robust_figure, roa_figure
 from lie_reduce.report.mathml import math_html, math_matrix, math_vector
 from lie_reduce.report.study_figures import study_figures
-from lie_reduce.report.tables import doc_tables, kv_table, num_cell, table, value_cell
+from lie_reduce.report.tables import doc_tables, fmt, kv_table, num_cell, table, value_cell
 from lie_reduce.report.thesis import MISSING, resolve, thesis_rows
 
 __all__ = ["SECTIONS"]
@@ -154,8 +154,10 @@ def _regions(d) -> list:
         if values is not MISSING:
             rows.append([f"<th>{label}</th>"] + [num_cell(values[n], f"{src}.{n}") for n in names])
     parts = [table(["region", *(f"|{n}|" for n in names)], rows,
-                   "Region of attraction (3.3.2): largest start per coordinate, the others zero "
-                   "(radians for angles, mm for x)"),
+                   "Region of attraction (3.3.2): the largest offset from the task point q* "
+                   "per coordinate alone, in either direction, the others at q* = ("
+                   + ", ".join(f"{n} = {fmt(v)}" for n, v in (roa.get("center") or {}).items())
+                   + "); angles in radians, lengths in the spec's unit"),
              kv_table([(k, roa[k]) for k in ("d", "d_bound", "a", "b", "c", "epsilon") if k in roa],
                       "design.region_of_attraction", "Constants of the certificate")]
     fig = roa_figure(d)
