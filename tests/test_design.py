@@ -285,3 +285,16 @@ def test_an_output_that_cannot_be_zero_is_a_one_line_design_error(tmp_path, caps
     assert main(["design", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "output" in err and "have no zero" in err
+
+
+def test_codegen_without_the_inverse_map_is_a_one_line_error(tmp_path, capsys):
+    """The line's output has relative degree 2 in 3 chart coordinates: a design and its
+    regions exist, but no discrete controller through q(s); said so, nothing written."""
+    spec = tmp_path / "line.yaml"
+    spec.write_text(LINE.replace("OUTPUT", "sin(a) * p[0] - cos(a) * p[1] + c")
+                    .replace("POLES", "[-1, -2]").replace("OBS", "[-6, -7]"))
+    out = tmp_path / "gen"
+    assert main(["codegen", str(spec), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs the inverse map q(s)" in err and "2 < 3" in err
+    assert not out.exists()

@@ -103,6 +103,16 @@ class ReferenceController:
     def __init__(self, design, observer: str | None = None):
         from lie_reduce.design.observers import ExtendedKalmanFilter
         fl, opt = design.linearization, design.options
+        if fl.inverse is None:
+            # the controller turns demanded s into states through q(s) (3.9); without it there
+            # is no discrete controller to run or generate
+            from lie_reduce.design import DesignError
+            raise DesignError(
+                f"the observer-based controller needs the inverse map q(s), which exists only "
+                f"when the output's relative degree equals the number of chart coordinates "
+                f"(here {fl.relative_degree} < {len(fl.state)}); choose such an output, or drop "
+                f"'design:' to use the reduce controller", file=design.reduction.spec.file,
+                field="output")
         self.observer = observer or opt.observer
         self.fl = fl
         values = design.values
