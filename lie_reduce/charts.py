@@ -93,6 +93,11 @@ CHARTS = {
 }
 
 
+#: the charts' rotation angles (radians); the other coordinates are lengths in the spec's unit
+ANGLE_COORDINATES = frozenset(c for chart in CHARTS.values() for c in chart.coordinates
+                              if c not in ("x", "y", "z"))
+
+
 def get_chart(name: str, group: str) -> Chart:
     """The chart ``name`` on ``group``; ``SpecError`` naming the charts that fit otherwise."""
     chart = CHARTS.get((name, group))

@@ -11,8 +11,10 @@ from lie_reduce.report.figures import new_figure, render
 __all__ = ["roa_figure", "robust_figure", "closed_loop_figure"]
 
 
-def roa_figure(design_doc: dict, units: dict | None = None):
-    """The certified bounds (in s and in T s) inside the empirical ones, per coordinate."""
+def roa_figure(design_doc: dict):
+    """The certified bounds (in s and in T s) inside the empirical ones, per coordinate:
+    the largest offset from the task point q* alone, angles drawn in degrees."""
+    from lie_reduce.charts import ANGLE_COORDINATES
     roa = (design_doc or {}).get("region_of_attraction")
     if not roa or not roa.get("bounds"):
         return None
@@ -27,19 +29,24 @@ def roa_figure(design_doc: dict, units: dict | None = None):
             continue
         for i, n in enumerate(names):
             b = float(bounds[n])
-            shown = np.degrees(b) if n in ("beta", "gamma", "alpha", "theta") else b
+            shown = np.degrees(b) if n in ANGLE_COORDINATES else b
             ax.barh(i + (j - 1) * height, shown, height=height * 0.9, color=color,
                     label=label if i == 0 else None)
             ax.text(shown, i + (j - 1) * height, f" {shown:.3g}", va="center", fontsize=7)
     ax.set_xscale("log")
     ax.set_yticks(range(len(names)),
-                  [f"|{n}| ({'deg' if n in ('beta', 'gamma', 'alpha', 'theta') else 'mm'})"
+                  [f"|{n} - {n}*|" + (" (deg)" if n in ANGLE_COORDINATES else "")
                    for n in names])
-    ax.set_xlabel("largest start with the other coordinates zero (log scale)")
+    ax.set_xlabel("largest offset from the task point q* alone (log scale)")
     ax.legend(fontsize=7, loc="lower right")
-    return render(fig, "Regions of attraction: the certified sets (red, orange) lie inside the "
-                       "region that converges in closed-loop simulations (blue); a certified bar "
-                       "longer than the blue one would mean a wrong certificate")
+    caption = ("Regions of attraction: per coordinate, the largest offset from the task point "
+               "q* with the others at q* (angles in degrees, lengths in the spec's unit). ")
+    caption += ("The certified sets (red, orange) lie inside the region that converges in "
+                "closed-loop simulations (blue); a certified bar longer than the blue one would "
+                "mean a wrong certificate" if roa.get("empirical") else
+                "No empirical region: simulating the loop needs the inverse map q(s), which "
+                "this output does not have")
+    return render(fig, caption)
 
 
 def robust_figure(design_doc: dict):
