@@ -24,7 +24,7 @@ from lie_reduce.design.observers import (discrete_feedback, discretize, luenberg
                                          state_feedback)
 from lie_reduce.design.options import DesignOptions, read_options
 from lie_reduce.design.roa import (NoTaskPoint, RegionOfAttraction, best_scaled_region,
-                                   empirical_bounds, region_of_attraction)
+                                   empirical_bounds, region_of_attraction, task_point)
 from lie_reduce.design.robust import RobustForm, robust_normal_form
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction import Reduction, reduce
@@ -197,13 +197,15 @@ def design(spec, regions: bool = True) -> Design:
     region = scaled = empirical = None
     if regions:
         try:
-            region = region_of_attraction(fl, K, L, values)
+            center = task_point(fl, values)     # where the loop rests; every region is about it
         except NoTaskPoint as exc:
             raise DesignError(str(exc), file=spec.file, field="output") from None
+        region = region_of_attraction(fl, K, L, values, center=center)
         slowest = min(abs(np.linalg.eigvals(A - B @ K).real))
         if fl.inverse is not None:
-            empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest)
-        scaled = best_scaled_region(fl, K, L, values, slowest, empirical)
+            empirical = empirical_bounds(fl, (drift, field), K, L, values, horizon=25 / slowest,
+                                         center=center)
+        scaled = best_scaled_region(fl, K, L, values, slowest, empirical, center=center)
     robust, routh = None, None
     if options.uncertain is not None:
         robust, routh = _robust(spec, options, state, drift, field, h)

@@ -70,7 +70,7 @@ class RegionOfAttraction:
     R: np.ndarray
     bounds: dict                # coordinate -> largest |q_i - q*_i| alone that starts in S
     scale: tuple                # T = diag(scale): the analysis is in T s (1s: the thesis's s)
-    center: dict = None         # coordinate -> q*_i, the task point the bounds are about
+    center: dict | None = None  # coordinate -> q*_i, the task point the bounds are about
 
     def to_json(self) -> dict:
         return {"d": self.d, "d_bound": self.d_bound, "a": self.a, "b": self.b, "c": self.c,
@@ -100,13 +100,14 @@ def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int 
 
 
 def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: float = 1.0,
-                         scale=None, starts: int = 24) -> RegionOfAttraction:
+                         scale=None, starts: int = 24, center=None) -> RegionOfAttraction:
     """The certified set S of 3.3.2 for gains K (1 x k) and L (k x 1), at ``values``.
 
     With ``scale`` the same argument runs in the coordinates T s, T = diag(scale): a change of
     coordinates of the linear closed loop (A -> T A T^-1, B -> T B, C -> C T^-1, K -> K T^-1,
     L -> T L), so the certificate is as rigorous, but the ball ||T s|| <= 2d no longer mixes
-    millimetres with radians per millimetre.
+    millimetres with radians per millimetre. ``center`` is the task point q* if the caller
+    has it (:func:`task_point`, found here otherwise).
     """
     from scipy.optimize import brentq
     k = fl.relative_degree
@@ -134,7 +135,7 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: fl
         e[0] = 0.0                 # the estimate seeded with the measured output, as 3.4.1
         return a * s @ P @ s + b * e @ R @ e
 
-    center = task_point(fl, values)
+    center = task_point(fl, values) if center is None else np.asarray(center, dtype=float)
     bounds = {}
     for i, name in enumerate(fl.state):
         reach = []
@@ -151,22 +152,24 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: fl
                               {str(n): float(v) for n, v in zip(fl.state, center)})
 
 
-def best_scaled_region(fl, K, L, values, rate: float, reference: dict | None = None):
+def best_scaled_region(fl, K, L, values, rate: float, reference: dict | None = None,
+                       center=None):
     """The certificate in T s with T = diag(1, 1/w, ..., 1/w^(k-1)), the rate w chosen on a
     log grid around ``rate`` to make the certified bounds largest (relative to ``reference``,
     the empirical bounds, when given). Each candidate is a valid certificate; we keep one.
     """
     k = fl.relative_degree
+    center = task_point(fl, values) if center is None else center   # once for all candidates
     best, best_score = None, -np.inf
     for w in rate * np.logspace(-2, 2, 17):
         scale = [w ** -j for j in range(k)]
-        region = region_of_attraction(fl, K, L, values, scale=scale, starts=6)
+        region = region_of_attraction(fl, K, L, values, scale=scale, starts=6, center=center)
         ratios = [region.bounds[c] / (reference[c] if reference else 1.0)
                   for c in region.bounds]
         score = float(np.sum(np.log(np.maximum(ratios, 1e-300))))
         if score > best_score:
             best, best_score = scale, score
-    return region_of_attraction(fl, K, L, values, scale=best)
+    return region_of_attraction(fl, K, L, values, scale=best, center=center)
 
 
 class ClosedLoop:
@@ -222,44 +225,37 @@ class ClosedLoop:
 
 
 def empirical_bounds(fl, system, K, L, values, horizon: float, tol: float = 1e-3,
-                     steps: int = 12) -> dict:
+                     steps: int = 12, center=None) -> dict:
     """Largest |q_i - q*_i| alone, in either direction (the others at the task point q*,
     estimate seeded as 3.4.1) from which the simulated closed loop converges: ||s|| falls
     below ``tol`` of its start by ``horizon``, with no singularity on the way. ``system`` is
     (drift, input_field) in the state of ``fl``.
     """
     loop = ClosedLoop(fl, system, K, L, values)
-    center = task_point(fl, values)
+    center = task_point(fl, values) if center is None else np.asarray(center, dtype=float)
 
     def converges(i, t) -> bool:
         q = _along(center, i, t)
         start = max(float(np.linalg.norm(loop.s_of_q(*q))), 1e-6)
         return loop.final_s(q, horizon) <= tol * start
 
-    def reach(i, sign) -> float:
-        lo, hi = 0.0, 1.0
-        while converges(i, sign * hi) and hi < 1e4:
-            lo, hi = hi, hi * 2
-        for _ in range(steps):
-            mid = (lo + hi) / 2
-            lo, hi = (mid, hi) if converges(i, sign * mid) else (lo, mid)
-        return lo
-
     bounds = {}
     for i, name in enumerate(fl.state):
-        plus = reach(i, 1.0)
+        lo, hi = 0.0, 1.0
+        while converges(i, hi) and hi < 1e4:
+            lo, hi = hi, hi * 2
+        plus = _bisect(lambda t: converges(i, t), lo, hi, steps)
         # the other direction only needs checking up to the first's reach
-        bounds[str(name)] = plus if plus == 0.0 else min(plus, _reach_below(converges, i, plus,
-                                                                            steps))
+        if plus == 0.0 or converges(i, -plus):
+            bounds[str(name)] = plus
+        else:
+            bounds[str(name)] = _bisect(lambda t: converges(i, -t), 0.0, plus, steps)
     return bounds
 
 
-def _reach_below(converges, i, limit: float, steps: int) -> float:
-    """The largest t <= limit with convergence from -t (bisection), ``limit`` if it converges."""
-    if converges(i, -limit):
-        return limit
-    lo, hi = 0.0, limit
+def _bisect(holds, lo: float, hi: float, steps: int) -> float:
+    """The last ``lo`` of ``steps`` bisections of [lo, hi] where ``holds`` is true at lo."""
     for _ in range(steps):
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if converges(i, -mid) else (lo, mid)
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
     return lo
