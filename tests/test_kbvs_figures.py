@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from lie_reduce.kbvs.experiment import Servo
-from lie_reduce.kbvs.plots import extreme_trials, pyplot_agg
+from lie_reduce.kbvs.plots import extreme_trials
+from lie_reduce.plotting import pyplot
 from lie_reduce.kbvs.runner import run
 from lie_reduce.kbvs.studies import run_sweep
 from lie_reduce.spec import load_spec
@@ -42,7 +43,7 @@ def result(small_spec):
 
 def _close_all(figures):
     for _caption, fig in figures:
-        pyplot_agg().close(fig)
+        pyplot().close(fig)
 
 
 def test_extreme_trials_are_the_farthest_and_the_nearest_start(result):
@@ -106,7 +107,7 @@ def test_the_images_are_those_the_trial_saw(result, small_spec):
     panel = fig.axes[2].get_images()[0].get_array()
     np.testing.assert_allclose(panel, images["goal"] - images["final"])
     assert "6.2" in caption
-    pyplot_agg().close(fig)
+    pyplot().close(fig)
 
 
 def test_the_sweep_figure_draws_the_cells(small_spec):
@@ -117,7 +118,7 @@ def test_the_sweep_figure_draws_the_cells(small_spec):
     np.testing.assert_array_equal(rate.get_xdata(), [18, 30])
     np.testing.assert_array_equal(rate.get_ydata(), [c["success_rate"] for c in grid.cells])
     assert "parameter width" in caption
-    pyplot_agg().close(fig)
+    pyplot().close(fig)
 
 
 def test_the_report_draws_the_results_own_figures(result):

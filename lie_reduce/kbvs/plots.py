@@ -14,6 +14,8 @@ Example
 -------
 >>> from lie_reduce.kbvs.plots import extreme_trials
 >>> import numpy as np
+
+from lie_reduce.plotting import pyplot
 >>> from types import SimpleNamespace as T
 >>> extreme_trials([T(position_cm=np.array([3.0]), roll_deg=np.zeros(1)),
 ...                 T(position_cm=np.array([9.0]), roll_deg=np.zeros(1)),
@@ -24,20 +26,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from lie_reduce.plotting import pyplot
+
 __all__ = ["convergence_figure", "final_error_figure", "image_figure", "extreme_trials",
-           "plot_trials", "pyplot_agg"]
+           "plot_trials"]
 
 # dof_error's columns: x, y, z in cm and the roll about the optical axis in deg
 _COLUMNS = {"vx": (0, "x (cm)"), "vy": (1, "y (cm)"), "vz": (2, "z (cm)"), "wz": (3, "roll (deg)")}
 _STYLES = ("-", "--", ":", "-.")
-
-
-def pyplot_agg():
-    """matplotlib.pyplot on the Agg backend (no display needed)."""
-    import matplotlib
-    matplotlib.use("Agg")   # figures are drawn without a display
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def _initial_size(t) -> float:
@@ -64,7 +60,7 @@ def convergence_figure(result, trials=None):
     """One row per controller term: its Lyapunov function and its DOFs' errors over the frames
     for ``trials`` (indices; default the two extremes, drawn solid and dashed; any other list is
     overlaid in thin lines)."""
-    plt = pyplot_agg()
+    plt = pyplot()
     terms = result.term_names
     chosen = extreme_trials(result.trajectories) if trials is None else list(trials)
     thesis_style = trials is None
@@ -106,7 +102,7 @@ def _thesis_band(ax, thesis: dict, key: str, colour: str, label: str) -> None:
 def final_error_figure(result):
     """Per trial, the initial and final position error (and roll where the trials roll), on a
     log scale, with the thesis's mean (dashed) and mean +- std (band)."""
-    plt = pyplot_agg()
+    plt = pyplot()
     from matplotlib.ticker import MaxNLocator
     kinds = [("position_cm", "position error (cm)")]
     if any(t.roll_deg[0] > 0 for t in result.trajectories):
@@ -140,7 +136,7 @@ def final_error_figure(result):
 def image_figure(images: dict):
     """The goal image and the differences goal - initial, goal - final (``images`` holds the
     three frames as arrays under ``goal``, ``initial``, ``final``)."""
-    plt = pyplot_agg()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(10, 2.9))
     goal = images["goal"]
     panels = [(goal, "(A) goal image", "gray", None),
@@ -158,7 +154,7 @@ def image_figure(images: dict):
 
 def plot_trials(result, path) -> None:
     """Every trial's Lyapunov functions and errors overlaid (the ``--save`` figure), to ``path``."""
-    plt = pyplot_agg()
+    plt = pyplot()
     fig = convergence_figure(result, trials=range(len(result.trajectories)))
     doc = result.to_json()
     fig.suptitle(f"{result.experiment} [{result.kernels}]: {doc['converged']}/{doc['trials']} "

@@ -97,8 +97,7 @@ class KbvsResult:
         functions and errors over the frames (as Figures 6.3, 6.5, 6.7, 6.9, 6.11), every
         trial's final error beside the thesis's, and the goal and difference images of the
         trial that started farthest (as Figures 6.2, 6.4, 6.6, 6.8, 6.10)."""
-        from lie_reduce.kbvs.plots import (convergence_figure, extreme_trials,
-                                           final_error_figure, image_figure)
+        from lie_reduce.kbvs.plots import convergence_figure, final_error_figure, image_figure
         if not self.trajectories:
             return []
         doc = self.to_json()

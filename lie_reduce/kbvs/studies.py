@@ -177,8 +177,8 @@ def run_sweep(spec, name, entry, *, runs=None, seed=0, progress=None, save=None)
 def grid_figure(result: GridResult):
     """Success rate, mean frames to stop and mean final position error against the values,
     one line per DOF (domain) or one line (sweep)."""
-    from lie_reduce.kbvs.plots import pyplot_agg
-    plt = pyplot_agg()
+    from lie_reduce.plotting import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
     for label in dict.fromkeys(c["label"] for c in result.cells):
         cells = [c for c in result.cells if c["label"] == label]
@@ -198,7 +198,7 @@ def grid_figure(result: GridResult):
 
 
 def _save_grid(result: GridResult, path: Path) -> dict:
-    from lie_reduce.kbvs.plots import pyplot_agg
+    from lie_reduce.plotting import pyplot
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {}
     for label in dict.fromkeys(c["label"] for c in result.cells):
@@ -212,5 +212,5 @@ def _save_grid(result: GridResult, path: Path) -> dict:
     fig.tight_layout()
     figure = path.with_suffix(".png")
     fig.savefig(figure, dpi=110)
-    pyplot_agg().close(fig)
+    pyplot().close(fig)
     return {"npz": str(path), "figure": str(figure)}

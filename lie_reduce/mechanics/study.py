@@ -174,9 +174,8 @@ def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None, reduc
 
 def _plot(path, times, q, V, plant, result) -> None:
     """Paths in the first two chart coordinates and V(t) on a log scale, all runs."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from lie_reduce.plotting import pyplot
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5))
     for i in range(len(q)):
         ax1.plot(q[i, :, 0], q[i, :, 1], lw=0.6, color="C0" if result.converged[i] else "C3")

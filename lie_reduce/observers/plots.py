@@ -5,19 +5,14 @@ from pathlib import Path
 
 import numpy as np
 
+from lie_reduce.plotting import pyplot
+
 __all__ = ["figure_4_1", "figure_asymptotic"]
-
-
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def figure_4_1(result, path) -> Path:
     """Dead-beat error against noise, one curve per insertion distance (log-log)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for d, row in zip(result.insertion_mm, result.error_deg):
         ax.loglog(result.noise_mm, row, marker="o", ms=3, label=f"{d:g} mm")
@@ -34,7 +29,7 @@ def figure_4_1(result, path) -> Path:
 
 def figure_asymptotic(result, path) -> Path:
     """The six estimation errors against insertion: reduced left, fiber right (Figs 4.3/4.4)."""
-    plt = _pyplot()
+    plt = pyplot()
     names, errors = result.coordinates, np.asarray(result.errors)     # (seeds, samples, 6)
     left = [i for i, c in enumerate(names) if c in result.reduced]
     right = [i for i, c in enumerate(names) if c not in result.reduced]

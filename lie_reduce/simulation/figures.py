@@ -29,9 +29,8 @@ def band_statistics(values: np.ndarray, percentiles: tuple) -> tuple:
 def plot_study(result, path) -> Path:
     """Write the figure of a :class:`~lie_reduce.simulation.StudyResult` that kept its
     trajectories (``save=``) to ``path`` (PNG); returns the path."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from lie_reduce.plotting import pyplot
+    plt = pyplot()
 
     path = Path(path)
     xt, st = result.x_traj, result.study

@@ -110,10 +110,9 @@ class IntegratedResult:
         """``[(caption, matplotlib figure)]`` for the report: Figure 4.5 (the plan, the
         executed paths of the first runs as a dot per mm, obstacles and target) and each run's
         distance from the plane along the insertion, where the open loop loses the target."""
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
         from lie_reduce.planning.plots import plot_plan
+        from lie_reduce.plotting import pyplot
+        plt = pyplot()
         d = self.to_json()
         shown = min(self.settings.get("plotted_runs", 5), self.runs)
         fig, ax = plt.subplots(figsize=(5, 6))
