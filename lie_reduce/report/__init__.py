@@ -51,14 +51,10 @@ def build_spec_report(collected, *, runs=None, seed=0) -> tuple:
 def _index_row(c, titles, runs, seed) -> dict:
     """The page's row of the index: what it shows and how it was made."""
     from lie_reduce import __version__
-    from lie_reduce.report.thesis import thesis_rows
-    values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
-    gain = ((c.reduce or {}).get("controller") or {}).get("gain")
-    claims = thesis_rows(c.name, c.docs(), {"gain": gain, "values": values})
     return {"file": f"{c.name}.html", "name": c.name,
             "description": getattr(c.spec, "description", "") or "",
             "group": c.spec.group.name,
-            "agree": f"{sum(r.agrees for r in claims)} / {len(claims)}",
+            "agree": f"{sum(r.agrees for r in c.claims)} / {len(c.claims)}",
             "sections": ", ".join(titles),
             "made": f"lie_reduce {__version__}, {_runs_text(runs)}, seed {seed}"}
 

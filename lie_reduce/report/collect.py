@@ -11,6 +11,7 @@ import os
 import tempfile
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +57,15 @@ class Collected:
         """The JSON documents by stage, the roots that table cells point into."""
         return {"reduce": self.reduce, "design": self.design, "codegen": self.codegen,
                 "studies": {s.name: s.doc for s in self.studies if s.doc is not None}}
+
+    @cached_property
+    def claims(self) -> list:
+        """The "thesis against lie_reduce" rows of this run (compared once, after
+        :func:`collect` has filled every stage; the section and the index row read them)."""
+        from lie_reduce.report.thesis import thesis_rows
+        values = {str(s): float(v) for s, v in self.spec.parameter_values().items()}
+        gain = ((self.reduce or {}).get("controller") or {}).get("gain")
+        return thesis_rows(self.name, self.docs(), {"gain": gain, "values": values})
 
 
 def study_kind(name: str, entry) -> str:

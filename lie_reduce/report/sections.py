@@ -14,7 +14,7 @@ from lie_reduce.report.design_figures import closed_loop_figure, robust_figure, 
 from lie_reduce.report.mathml import math_html, math_matrix, math_vector
 from lie_reduce.report.study_figures import study_figures
 from lie_reduce.report.tables import doc_tables, fmt, kv_table, num_cell, table, value_cell
-from lie_reduce.report.thesis import MISSING, resolve, thesis_rows
+from lie_reduce.report.thesis import MISSING, resolve
 
 __all__ = ["SECTIONS"]
 
@@ -263,9 +263,7 @@ def section_closed_loop(c):
 
 
 def section_thesis(c):
-    values = {str(s): float(v) for s, v in c.spec.parameter_values().items()}
-    gain = ((c.reduce or {}).get("controller") or {}).get("gain")
-    rows = thesis_rows(c.name, c.docs(), {"gain": gain, "values": values})
+    rows = c.claims
     if not rows:
         return "Thesis against lie_reduce", "<p>The thesis states nothing for this system.</p>"
     body = []
