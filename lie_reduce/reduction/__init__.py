@@ -23,14 +23,18 @@ import sympy as sp
 
 from lie_reduce.check import as_spec
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction.base_space import BaseSpace, base_space
+from lie_reduce.reduction.base_space import BaseSpace, base_from_frame, base_space
 from lie_reduce.reduction.chart import ChartReduction, reduce_chart
 from lie_reduce.reduction.controller import Controller, NoController, design_controller
 from lie_reduce.reduction.linearizing import linearizing_controller
 from lie_reduce.reduction.dynamics import (NotInBase, ReducedSystem, express_in_base,
                                            reduce_fields)
+from lie_reduce.reduction.moving_frame import is_algebraic, moving_frame
+from lie_reduce.reduction.parameters import (parameter_atoms, simplify_coefficients,
+                                             simplify_parameters)
+from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.section import (Reconstruction, Section, build_section,
-                                          reconstruction)
+                                          frame_section, reconstruction)
 from lie_reduce.reduction.subgroup import Subgroup, finite_invariance_error, task_subgroup
 from lie_reduce.spec import TaskSpec
 
@@ -142,21 +146,23 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
         raise SpecError(f"the task is constant: every element of {group.name} leaves it "
                         f"unchanged, so there is nothing to control; make phi depend on R or p",
                         file=spec.file, field="task")
-    env = spec.environment()
-    projection = [e.to_sympy(env) for e in spec.projection] if spec.projection else None
     try:
-        B = base_space(group, H, params, projection)
+        B, section, base_notes, normal = _base_and_section(spec, group, H, params)
     except SpecError as exc:
         raise exc.located(file=spec.file) from None
     drift, inputs = spec.effective_system()
-    reduced = reduce_fields(B, group, drift, inputs)
+    # a frame moved by g0 computes on its normal form: the fields and the reconstruction are
+    # the same there (left-invariant fields commute with left translations)
+    B_work, section_work, H_work, shift = normal or (B, section, H, None)
+    reduced = reduce_fields(B_work, group, drift, inputs,
+                            section_work if B.source == "moving frame" else None)
 
     def later():
-        """H with its finite check, section, reconstruction, phi_B, controller, notes: what
-        design does not use."""
+        """H with its finite check, reconstruction, phi_B, controller, notes: what design
+        does not use."""
         checked = replace(H, finite_error=finite_invariance_error(phi, group, H,
                                                                   spec.parameter_values()))
-        late_notes = []
+        late_notes = list(base_notes)
         if checked.finite_error > 1e-8:
             late_notes.append(f"warning: the finite check phi(exp(eta) g) = phi(g) fails by "
                               f"{checked.finite_error:.2e}; the algebra is invariant only "
@@ -165,15 +171,18 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
             late_notes.append(f"H is trivial: the task breaks every symmetry of {group.name}, "
                               f"so there is no reduction; B is {group.name} itself in the "
                               f"coordinates below")
-        section = build_section(group, H, B)
         if section is None:
             late_notes.append("no closed-form section was found for these invariants; the "
                               "reduced system and controller do not need one, the "
                               "reconstruction does")
-        rec = reconstruction(group, H, B, section, reduced, drift, inputs) if section else None
-        phi_B = _reduced_task(phi, B, group, section)
+        rec = (reconstruction(group, H_work, B_work, section_work, reduced, drift, inputs)
+               if section else None)
+        phi_B = _reduced_task(moved_by(phi, group, shift), B_work, group, section_work)
         gain, values = _gain_and_values(spec)
-        controller = _controller(spec, B, reduced, phi_B, gain, values, group, late_notes)
+        controller = _controller(spec, B_work, reduced, phi_B, gain, values, group,
+                                 section_work, late_notes, shift)
+        if controller is not None:
+            late_notes.extend(getattr(controller, "notes", ()))
         return checked, section, rec, phi_B, controller, tuple(late_notes)
 
     if not deferred:
@@ -190,7 +199,85 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
                      all_notes)
 
 
-def _controller(spec, B, reduced, phi_B, gain, values, group, notes):
+def _base_and_section(spec: TaskSpec, group, H, params) -> tuple:
+    """B, its section (or None) and notes on how they were found.
+
+    Polynomial invariants where H is algebraic and they are found with a proven section (the
+    thesis's forms); otherwise, and always for a screw, the moving frame, whose cross-section
+    is the section.
+    """
+    if spec.projection:
+        env = spec.environment()
+        B = base_space(group, H, params, [e.to_sympy(env) for e in spec.projection])
+        section = build_section(group, H, B)
+        return _with_validity(B, section), section, (), None
+    # the polynomial search is cheap on rational twists; with the parameters' functions in
+    # them (an axis (0, sin a, cos a)) its exact sampling is slow and the frame is not
+    cheap = not any(parameter_atoms(sp.Matrix(b), ()) for b in H.basis)
+    if cheap and is_algebraic(group, H.basis):
+        try:
+            B = base_space(group, H, params)
+        except SpecError:
+            B = None            # no polynomial invariants of low degree: the frame has them
+        if B is not None:
+            section = build_section(group, H, B)
+            if section is not None and section.verified:
+                return _with_validity(B, section), section, (), None
+    frame = moving_frame(group, H.basis)
+    B = base_from_frame(group, H, frame)
+    notes = () if H.dim == 0 else (
+        f"pi by a moving frame: g is normalised by H onto the cross-section "
+        f"{{{frame.cross_section}}}, and r is read off the normalised element"
+        + ("" if frame.algebraic else "; H is not algebraic (a screw), so no polynomial "
+           "separates its orbits and r carries sines and cosines of the normalising angle"),)
+    if frame.normal is None:
+        return B, frame_section(group, B, frame), notes, None
+    # equivariance: pi(g0 s0(r)) = pi0(s0(r)) = r, so the moved section is proven with the
+    # normal one (g0 is a fixed element of G)
+    B0 = base_from_frame(group, H, frame.normal)
+    section0 = frame_section(group, B0, frame.normal)
+    Ad = sp.Matrix(group.adjoint(sp.Matrix(group.inverse(frame.shift))))
+    basis0 = tuple(sp.ImmutableMatrix((Ad * b).applyfunc(simplify_parameters))
+                   for b in H.basis)
+    section = Section(frame.section, frame.singular, section0.verified)
+    return B, section, notes, (B0, section0, replace(H, basis=basis0), frame.shift)
+
+
+def moved_by(F, group, shift):
+    """F(g0 g), its coefficients simplified in the parameters (F itself when g0 is None)."""
+    if shift is None:
+        return F
+    g, symbols = group.symbolic_element("sympy")
+    moved = sp.Matrix(shift) * sp.Matrix(g)
+    n = group.space_dim
+    entries = [moved[i, j] for i in range(n) for j in range(n)]
+    if group.has_translation:
+        entries += [moved[i, n] for i in range(n)]
+    return simplify_coefficients(F.xreplace(dict(zip(symbols.values(), entries))),
+                                 list(symbols.values()))
+
+
+def _with_validity(B: BaseSpace, section: Section | None) -> BaseSpace:
+    """B with the section's excluded set written on G (r = pi(g))."""
+    if section is None or not section.singular:
+        return B
+    on_G = dict(zip(B.coordinates, B.projection))
+    return replace(B, validity=tuple(sp.expand(e.xreplace(on_G)) for e in section.singular))
+
+
+def _in_base(F, B: BaseSpace, group, section: Section | None):
+    """An H-invariant function of g written on B: fitted and proven where pi is polynomial
+    (the lowest-degree form), else F(s(r))."""
+    if B.degree > 0:
+        try:
+            return express_in_base(F, B, group)
+        except NotInBase:
+            if section is None:
+                raise
+    return B.simplify(on_section(F, section.element, group))
+
+
+def _controller(spec, B, reduced, phi_B, gain, values, group, section, notes, shift=None):
     """Damping on phi_B where it applies; else feedback linearisation of the output."""
     try:
         return design_controller(B, reduced, phi_B, gain, values)
@@ -198,7 +285,8 @@ def _controller(spec, B, reduced, phi_B, gain, values, group, notes):
         reason = str(exc)
     if spec.output and len(spec.output) == 1:
         try:
-            output = express_in_base(spec.output[0].to_sympy(spec.environment()), B, group)
+            output = _in_base(moved_by(spec.output[0].to_sympy(spec.environment()), group,
+                                       shift), B, group, section)
             controller = linearizing_controller(B, reduced, output, gain, values)
         except NotInBase:
             notes.append(f"no controller: {reason}; the output is not a function on B")
@@ -218,19 +306,11 @@ def _controller(spec, B, reduced, phi_B, gain, values, group, notes):
 def _reduced_task(phi, B: BaseSpace, group, section: Section | None):
     """phi_B with phi = phi_B(pi(g)): fitted and proven, or phi(s(r)) from the section."""
     try:
-        return express_in_base(phi, B, group)
+        return _in_base(phi, B, group, section)
     except NotInBase:
-        if section is None:
-            raise SpecError("the task is not a polynomial in the base coordinates and no "
-                            "section was found to restrict it; give 'projection:'",
-                            field="task") from None
-    symbols, _g = group.symbolic_element("sympy")
-    n = group.space_dim
-    s = section.element
-    values = [s[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        values += [s[i, n] for i in range(n)]
-    return B.simplify(phi.xreplace(dict(zip(symbols.values(), values))))
+        raise SpecError("the task is not a polynomial in the base coordinates and no "
+                        "section was found to restrict it; give 'projection:'",
+                        field="task") from None
 
 
 def _gain_and_values(spec: TaskSpec):

@@ -94,6 +94,8 @@ def vanishes_on_group(expr, group) -> bool | None:
         plain = expr.xreplace({x: sp.Dummy() for x in opaque})
         if vanishes_on_group(plain, group):
             return True
+    if _expansion_cost(expr, group) > EXPANSION_LIMIT:
+        return vanishes_at_random_points(expr, group)
     substituted = expr.xreplace(_parametrisation(group))
     numerator = sp.expand(sp.numer(sp.together(substituted)))
     if numerator == 0:
@@ -107,6 +109,62 @@ def vanishes_on_group(expr, group) -> bool | None:
         if not value.is_number and sp.expand(value) != 0:
             return False
     return None
+
+
+#: above this many (terms x degree) the expansion of the parametrised expression is slower
+#: than identity testing at random points (an SE(3) task of degree 8 takes minutes)
+EXPANSION_LIMIT = 150
+#: random points of the identity test, and the bits of their integer quaternions
+IDENTITY_TRIALS = 3
+IDENTITY_BITS = 48
+
+
+def _expansion_cost(expr, group) -> int:
+    symbols = set(group_symbols(group)[0])
+    terms = len(sp.Add.make_args(sp.expand(expr))) if expr.is_polynomial(*symbols) else 10**6
+    try:
+        degree = sp.Poly(expr, *symbols).total_degree()
+    except sp.PolynomialError:
+        return 10**6
+    return terms * max(degree, 1)
+
+
+def vanishes_at_random_points(expr, group) -> bool | None:
+    """Polynomial identity testing (Schwartz-Zippel) on the rational parametrisation of G.
+
+    In the parametrisation's variables the numerator is a polynomial of degree D; if it is
+    not identically zero, a point with independent uniform integer coordinates of 48 bits
+    is a root with probability at most D / 2**48. Exact rational evaluation at three such
+    points (parameters and their functions at random values too) that all give 0 therefore
+    proves the identity except with probability below (D / 2**48)**3, about 1e-40 here; a
+    non-zero value is a proof that it fails.
+    """
+    import random
+    rng = random.Random(20261218)
+    symbols, _g = group_symbols(group)
+    group_set = set(symbols)
+    opaque = sorted({x for x in sp.preorder_traversal(expr) if _is_opaque(x)
+                     and x.free_symbols and not x.free_symbols & group_set},
+                    key=sp.default_sort_key)
+    plain = expr.xreplace({x: sp.Dummy() for x in opaque}) if opaque else expr
+    free = sorted(plain.free_symbols - group_set, key=sp.default_sort_key)
+    if any(isinstance(x, sp.Function) or (isinstance(x, sp.Pow) and not x.exp.is_Integer)
+           for x in sp.preorder_traversal(plain) if x.free_symbols & group_set):
+        return None              # not a rational function of g: this test does not apply
+    params = _parametrisation(group)
+    # quaternion (or half-angle) variables and the translations, which map to themselves
+    variables = sorted(set().union(*(v.free_symbols for v in params.values())),
+                       key=sp.default_sort_key)
+    substituted = plain.xreplace(params)
+    bound = 2 ** IDENTITY_BITS
+    for _ in range(IDENTITY_TRIALS):
+        point = {v: sp.Integer(rng.randrange(-bound, bound)) for v in variables + free}
+        value = substituted.xreplace(point)
+        if value.is_zero is False or (value.is_number and value != 0):
+            return False
+        if not value.is_number:
+            return None
+    return True
 
 
 def _is_opaque(x) -> bool:
@@ -152,9 +210,63 @@ def nullspace(matrix: sp.Matrix) -> list:
     """
     if matrix.rows == 0:
         return [sp.eye(matrix.cols)[:, j] for j in range(matrix.cols)]
+    matrix = sp.Matrix(matrix)
+    if not all(x.is_Rational for x in matrix):
+        found = _nullspace_by_structure(matrix)
+        if found is not None:
+            return [normalise_vector(v) for v in found]
     dm, back = _domain_matrix(matrix)
     ns = _back(dm.nullspace().to_Matrix(), back)
     return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
+
+
+#: a Mersenne prime: ranks and reduced row echelon forms of generic specialisations
+_PRIME = 2 ** 61 - 1
+
+
+def _generic(x) -> sp.Rational:
+    """A fixed generic rational for a parameter or a function of parameters."""
+    import zlib
+    h = zlib.crc32(sp.srepr(x).encode())
+    return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
+
+
+def _nullspace_by_structure(matrix: sp.Matrix):
+    """The null space of a matrix with parameters, from the structure of a generic one.
+
+    With the parameters at generic values the reduced row echelon form (modulo a prime, in
+    milliseconds) says which columns are free and which pivot columns each kernel vector
+    uses. Each vector is then solved exactly, with the parameters symbolic, on those few
+    columns only (all rows kept, so it is an exact kernel vector). None when the generic
+    values do not give rationals, or a special case makes an exact solve fail; the caller
+    then eliminates over the parameters' field.
+    """
+    import flint
+    atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
+             if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
+    generic = matrix.xreplace({x: _generic(x) for x in atoms})
+    if not all(x.is_Rational for x in generic):
+        return None
+    entries = [int(x.p) % _PRIME * pow(int(x.q), -1, _PRIME) % _PRIME for x in generic]
+    rref, rank = flint.nmod_mat(matrix.rows, matrix.cols, entries, _PRIME).rref()
+    pivots = []
+    for i in range(rank):
+        pivots.append(next(j for j in range(matrix.cols) if int(rref[i, j]) != 0))
+    out = []
+    for j in (c for c in range(matrix.cols) if c not in pivots):
+        support = [pivots[i] for i in range(rank) if int(rref[i, j]) != 0]
+        v = sp.zeros(matrix.cols, 1)
+        v[j] = 1
+        if support:
+            x = solve_linear(matrix.extract(list(range(matrix.rows)), support), -matrix[:, j])
+            if x is None:
+                return None
+            for col, value in zip(support, x):
+                v[col] = value
+        elif any(x != 0 for x in matrix[:, j]):
+            return None
+        out.append(v)
+    return out
 
 
 def sparse_nullspace(entries: dict, shape: tuple) -> list:

@@ -15,6 +15,8 @@ import sympy as sp
 
 from lie_reduce.errors import SpecError
 from lie_reduce.reduction._exact import group_symbols, nullspace, rank, sparse_nullspace
+from lie_reduce.reduction.parameters import (atoms_symbols, parameter_atoms,
+                                             parameter_relations, plain_atoms)
 from lie_reduce.reduction._sampled import (PRIME, SamplePoints, independent_subset,
                                            modular_rank, modular_values, monomial_products)
 from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
@@ -30,46 +32,83 @@ class BaseSpace:
     coordinates: tuple          # sympy symbols r1..rm
     projection: tuple           # sympy expressions in the group symbols
     constraints: tuple          # sympy expressions in r, zero on B
-    source: str                 # "derived" or "spec"
-    degree: int                 # highest polynomial degree of the projection
+    source: str                 # "derived", "spec" or "moving frame"
+    degree: int                 # highest polynomial degree of the projection (0: not one)
+    #: expressions in the group symbols whose zeros the projection or section excludes
+    validity: tuple = ()
+
+    def _groebner(self, reverse: bool, atoms: tuple = ()) -> tuple:
+        """The Groebner basis of the constraints and of the relations of the parameters'
+        functions among ``atoms`` (computed once per order and atom set: it is the cost)."""
+        cache = self.__dict__.setdefault("_groebner_cache", {})
+        key = (reverse, atoms)
+        if key not in cache:
+            gens = (self.coordinates[::-1] if reverse else self.coordinates) + atoms_symbols(atoms)
+            ideal = list(self.constraints) + parameter_relations(atoms)
+            cache[key] = tuple(sp.groebner(ideal, *gens, order="grevlex").exprs)
+        return cache[key]
 
     def normal_form(self, expr, reverse: bool = False):
         """A polynomial's normal form modulo the constraints (zero iff it vanishes on B).
 
         ``reverse`` orders the coordinates the other way, which eliminates the last ones
-        first; simplification tries both and keeps the shorter result.
+        first; simplification tries both and keeps the shorter result. Functions of the
+        parameters alone (sin(a), cos(a), sqrt(rho**2 - 1/kappa**2)) are reduced with their
+        identities (sin(a)**2 + cos(a)**2 = 1, the square of a root), as generators of their own.
         """
         expr = sp.expand(expr)
-        if expr == 0 or not self.constraints:
-            return expr
-        gens = self.coordinates[::-1] if reverse else self.coordinates
-        basis = sp.groebner(list(self.constraints), *gens, order="grevlex")
-        return sp.expand(sp.reduced(expr, list(basis.exprs), *gens)[1])
+        atoms = parameter_atoms(expr, self.coordinates)
+        plain, back = plain_atoms(expr, atoms)
+        return sp.expand(self._reduce_plain(plain, reverse, atoms).xreplace(back))
+
+    def _reduce_plain(self, plain, reverse: bool, atoms: tuple):
+        """The normal form of a polynomial whose parameter atoms are already plain symbols."""
+        plain = sp.expand(plain)
+        if plain == 0 or not (self.constraints or atoms):
+            return plain
+        gens = (self.coordinates[::-1] if reverse else self.coordinates) + atoms_symbols(atoms)
+        den = sp.Integer(1)
+        if atoms and not plain.is_polynomial(*atoms_symbols(atoms)):
+            # a denominator of the parameters alone (1/sqrt(m**2 + 1)): reduce the numerator
+            plain, den = sp.fraction(sp.together(plain))
+            plain = sp.expand(plain)
+        return sp.reduced(plain, list(self._groebner(reverse, atoms)), *gens)[1] / den
 
     def vanishes(self, expr) -> bool:
         """Whether a rational function of r is zero on B (its numerator reduces to 0)."""
-        rest = self.normal_form(sp.numer(sp.together(expr)))
-        if rest != 0 and rest.atoms(sp.Function):
-            # an identity of the parameters' functions, e.g. sin(a)**2 + cos(a)**2 = 1
-            rest = sp.simplify(rest)
-        return rest == 0
+        expr = sp.sympify(expr)
+        atoms = parameter_atoms(expr, self.coordinates)
+        plain, _back = plain_atoms(expr, atoms)
+        return sp.expand(self._reduce_plain(sp.numer(sp.together(plain)), False, atoms)) == 0
 
     def simplify(self, expr):
-        """A short form of a rational function of r that is equal to it on B."""
-        num, den = sp.fraction(sp.together(sp.sympify(expr)))
+        """A short form of a rational function of r that is equal to it on B.
+
+        Candidates: the cancelled form, and the normal forms of numerator and denominator in
+        either order of the coordinates (each factored when that is shorter); the shortest
+        wins. Parameter atoms are plain symbols throughout (sympy is far faster on them).
+        """
+        expr = sp.sympify(expr)
+        atoms = parameter_atoms(expr, self.coordinates)
+        plain, back = plain_atoms(expr, atoms)
+        num, den = sp.fraction(sp.cancel(sp.together(plain)))
+        candidates = [num / den]
+        for reverse in ((False, True) if self.constraints or atoms else ()):
+            candidates.append(sp.cancel(self._reduce_plain(num, reverse, atoms)
+                                        / self._reduce_plain(den, reverse, atoms)))
         best = None
-        for reverse in ((False, True) if self.constraints else (False,)):
-            out = sp.cancel(self.normal_form(num, reverse) / self.normal_form(den, reverse))
+        for out in candidates:
             factored = sp.factor(out)
             out = factored if sp.count_ops(factored) < sp.count_ops(out) else out
             if best is None or sp.count_ops(out) < sp.count_ops(best):
                 best = out
-        return best
+        return best.xreplace(back)
 
     def to_json(self) -> dict:
         return {"dim": self.dim, "coordinates": [str(c) for c in self.coordinates],
                 "projection": [str(e) for e in self.projection],
-                "constraints": [str(c) for c in self.constraints], "source": self.source}
+                "constraints": [str(c) for c in self.constraints], "source": self.source,
+                "validity": [str(e) for e in self.validity]}
 
 
 def coordinates(m: int) -> tuple:
@@ -208,9 +247,8 @@ def find_constraints(projection, coords, parameters, group, degree: int = 2) -> 
     subs = [dict(zip(coords, [e.xreplace(pt) for e in projection])) for pt in samples.points]
     M = sp.Matrix([[mono.xreplace(s) for mono in monos] for s in subs])
     relations = [sp.expand(sum(c * mono for c, mono in zip(v, monos))) for v in nullspace(M)]
-    # leading term positive: r1**2 + r2**2 - 1 rather than its negative
-    return tuple(-e if sp.Poly(e, *coords).LC().could_extract_minus_sign() else e
-                 for e in relations)
+    # r1**2 + r2**2 - 1 rather than a multiple of it, or a form with sin(a)**2 + cos(a)**2
+    return tuple(_tidy_relation(e, coords) for e in relations)
 
 
 def base_space(group, subgroup: Subgroup, parameters=(), projection=None) -> BaseSpace:
@@ -241,6 +279,43 @@ def base_space(group, subgroup: Subgroup, parameters=(), projection=None) -> Bas
     coords = coordinates(len(exprs))
     constraints = find_constraints(exprs, coords, parameters, group)
     return BaseSpace(target, coords, tuple(exprs), constraints, source, degree)
+
+
+def base_from_frame(group, subgroup: Subgroup, frame) -> BaseSpace:
+    """The base space read off a moving frame (its invariants, constraints and validity)."""
+    symbols = group_symbols(group)[0]
+    polynomial = all(e.is_polynomial(*symbols) for e in frame.projection)
+    degree = max((sp.Poly(e, *symbols).total_degree() for e in frame.projection),
+                 default=0) if polynomial else 0
+    return BaseSpace(group.tangent_dim - subgroup.dim, frame.coordinates, frame.projection,
+                     tuple(_tidy_relation(c, frame.coordinates) for c in frame.constraints),
+                     "moving frame", degree, frame.validity)
+
+
+def _tidy_relation(expr, coords):
+    """A relation among r with its coefficients simplified by the identities of the parameters'
+    functions (sin(a)**2 + cos(a)**2 = 1), its content divided out, leading term positive."""
+    expr = sp.expand(expr)
+    if expr == 0:
+        return expr
+    poly = sp.Poly(expr, *coords)
+    terms = {}
+    for monom, coeff in poly.terms():
+        coeff = sp.trigsimp(sp.factor(coeff)) if coeff.atoms(sp.Function) else coeff
+        coeff = sp.cancel(coeff)
+        if coeff != 0:
+            terms[monom] = coeff
+    if not terms:
+        return sp.Integer(0)
+    lead = terms[max(terms)]
+    if not lead.free_symbols:      # divide by the rational leading coefficient
+        terms = {m: sp.cancel(c / abs(lead)) for m, c in terms.items()}
+    else:
+        content = sp.gcd_list(list(terms.values()))
+        terms = {m: sp.cancel(c / content) for m, c in terms.items()}
+    out = sp.expand(sum(c * sp.Mul(*[x ** k for x, k in zip(coords, m)])
+                        for m, c in terms.items()))
+    return -out if sp.Poly(out, *coords).LC().could_extract_minus_sign() else out
 
 
 def check_projection(exprs, group, subgroup, samples, target) -> None:

@@ -9,13 +9,15 @@ translations commute, so it must be a function of r alone; the proof checks that
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import solve_linear, vanishes_on_group
-from lie_reduce.reduction._sampled import SamplePoints, monomial_products
+from lie_reduce.reduction._exact import _is_opaque, solve_linear, vanishes_on_group
+from lie_reduce.reduction._sampled import PRIME, SamplePoints, _generic_value, modular_values
 from lie_reduce.reduction.base_space import BaseSpace
+from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.subgroup import left_derivative
 
 MAX_FIT_DEGREE = 4
@@ -30,19 +32,28 @@ def express_in_base(F, base: BaseSpace, group, max_degree: int = MAX_FIT_DEGREE)
 
     Among the polynomials that agree on B (they may differ by multiples of the constraints)
     the one returned has the free coefficients of the highest monomials set to zero.
+
+    The fit is sampled at rational points of G. Which monomials it needs (and whether a
+    degree fits at all) is decided modulo a large prime with the parameters at generic
+    values, where a system of a few hundred monomials takes milliseconds; the coefficients
+    of those monomials are then solved exactly with the parameters symbolic.
     """
     F = sp.expand(F)
     if F.free_symbols.isdisjoint(set(_group_syms(group))):
         return F                                # a constant: nothing to fit
+    coords = list(base.coordinates)
     for degree in range(_lowest_degree(F, base, group), max_degree + 1):
-        monos = [sp.Integer(1)] + monomial_products(list(base.coordinates), degree)
-        samples = SamplePoints.make(group, (), len(monos) + 12, seed=11 + degree)
-        rows, rhs = [], []
-        for pt in samples.points:
-            r_values = dict(zip(base.coordinates, [e.xreplace(pt) for e in base.projection]))
-            rows.append([m.xreplace(r_values) for m in monos])
-            rhs.append(F.xreplace(pt))
-        coeffs = solve_linear(sp.Matrix(rows), sp.Matrix(rhs))
+        exponents = _exponents(len(coords), degree)
+        samples = SamplePoints.make(group, (), len(exponents) + 12, seed=11 + degree)
+        r_points = [[e.xreplace(pt) for e in base.projection] for pt in samples.points]
+        values = [F.xreplace(pt) for pt in samples.points]
+        support = _support(exponents, r_points, values)
+        if support is None:
+            continue
+        monos = [sp.Mul(*[x ** k for x, k in zip(coords, exponents[j])]) for j in support]
+        rows = sp.Matrix([[m.xreplace(dict(zip(coords, rv))) for m in monos]
+                          for rv in r_points])
+        coeffs = solve_linear(rows, sp.Matrix(values)) if monos else sp.zeros(0, 1)
         if coeffs is None:
             continue
         P = sp.expand(sum(c * m for c, m in zip(coeffs, monos)))
@@ -50,6 +61,60 @@ def express_in_base(F, base: BaseSpace, group, max_degree: int = MAX_FIT_DEGREE)
         if vanishes_on_group(back - F, group):
             return P
     raise NotInBase(f"{F} is not a polynomial of degree <= {max_degree} in r")
+
+
+def _exponents(m: int, degree: int) -> list:
+    """Exponent tuples of the monomials of degree <= ``degree`` in m variables, the constant
+    first and then by degree (the order of ``monomial_products``)."""
+    out = [(0,) * m]
+    for d in range(1, degree + 1):
+        for combo in itertools.combinations_with_replacement(range(m), d):
+            e = [0] * m
+            for i in combo:
+                e[i] += 1
+            out.append(tuple(e))
+    return out
+
+
+def _support(exponents, r_points, values):
+    """Indices of the monomials of the particular solution (free ones zero), or None when no
+    polynomial of these monomials fits; decided modulo PRIME at generic parameter values."""
+    import flint
+    opaque = {x for e in [*values, *(v for rv in r_points for v in rv)]
+              for x in sp.preorder_traversal(e) if _is_opaque(x) and x.free_symbols}
+    free = set().union(*(sp.sympify(v).free_symbols for v in values),
+                       *(sp.sympify(v).free_symbols for rv in r_points for v in rv))
+    generic = {**{x: _generic_value(x) for x in opaque}, **{p: _generic_value(p) for p in free}}
+    try:
+        r_mod = [modular_values([sp.sympify(v).xreplace(generic) for v in rv])
+                 for rv in r_points]
+        f_mod = modular_values([sp.sympify(v).xreplace(generic) for v in values])
+    except TypeError:           # values that are not rational at generic parameters
+        return list(range(len(exponents)))
+    cols = len(exponents)
+    entries = []
+    for rv, fv in zip(r_mod, f_mod):
+        powers = [[1] for _ in rv]
+        top = max((max(e) for e in exponents), default=0)
+        for i, x in enumerate(rv):
+            for _ in range(top):
+                powers[i].append(powers[i][-1] * x % PRIME)
+        for e in exponents:
+            value = 1
+            for i, k in enumerate(e):
+                if k:
+                    value = value * powers[i][k] % PRIME
+            entries.append(value)
+        entries.append(fv)
+    M = flint.nmod_mat(len(r_mod), cols + 1, entries, PRIME)
+    rref, rank = M.rref()
+    pivots = []
+    for i in range(rank):
+        j = next(j for j in range(cols + 1) if int(rref[i, j]) != 0)
+        if j == cols:
+            return None         # the right-hand side is a pivot: inconsistent
+        pivots.append((i, j))
+    return [j for i, j in pivots if int(rref[i, cols]) != 0]
 
 
 def _lowest_degree(F, base: BaseSpace, group) -> int:
@@ -84,9 +149,18 @@ class ReducedSystem:
         return total
 
 
-def reduce_fields(base: BaseSpace, group, drift, inputs: dict) -> ReducedSystem:
-    """The reduced vector fields of Proposition 5.2.1 for a drift twist and input twists."""
+def reduce_fields(base: BaseSpace, group, drift, inputs: dict, section=None) -> ReducedSystem:
+    """The reduced vector fields of Proposition 5.2.1 for a drift twist and input twists.
+
+    With ``section`` (a moving frame's, whose invariants are not polynomials) each field is
+    read on it, f(r) = (T pi . g xi)(s(r)): the pushed-forward field is H-invariant, so its
+    value on the cross-section is its value on the whole orbit.
+    """
     def push(twist):
+        if section is not None:
+            return tuple(base.simplify(on_section(left_derivative(r, group, twist),
+                                                  section.element, group))
+                         for r in base.projection)
         return tuple(express_in_base(left_derivative(r, group, twist), base, group)
                      for r in base.projection)
     try:

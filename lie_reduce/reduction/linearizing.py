@@ -12,7 +12,8 @@ from __future__ import annotations
 import sympy as sp
 
 from lie_reduce.reduction.base_space import BaseSpace
-from lie_reduce.reduction.controller import Controller, NoController, _classify, _lie
+from lie_reduce.reduction.controller import (Controller, NoController, _classify, _lie,
+                                             brockett_notes, describe_set)
 from lie_reduce.reduction.dynamics import ReducedSystem
 
 
@@ -55,25 +56,27 @@ def linearizing_controller(base: BaseSpace, reduced: ReducedSystem, output, gain
         rate = -sum(si ** 2 for si in s)
     # constant factors (kappa) do not vanish: the singular set is where the rest does
     singular = sp.Mul(*[f ** m for f, m in sp.factor_list(b)[1] if f.free_symbols & set(coords)])
-    system = [sp.numer(sp.together(x.xreplace(values))) for x in s + list(base.constraints)]
-    points = []
-    for sol in sp.solve(system, coords, dict=True):
-        point = tuple(sp.nsimplify(sol.get(r, r)) for r in coords)
-        if all(x.is_number and x.is_real for x in point) and point not in points:
-            points.append(point)
-    points.sort(key=lambda p: [float(x) for x in p], reverse=True)
+    # V = s^T P s and dV/dt = -|s|^2 vanish exactly where s = 0: the target and the
+    # invariant set at once
+    target = describe_set(s, base, values, closed)
+    points = list(target.points)
+    listed = ", ".join(str(tuple(float(x) for x in p)) for p in points)
+    where = (f"at the points {listed}" if target.dimension == 0 else
+             f"on {{s = 0}}, a set of dimension {target.dimension} ({target.evidence})"
+             + (f" with the isolated points {listed}" if points else ""))
     equilibria = tuple(_classify(p, closed, base, values, V) for p in points)
     argument = (f"phi_B is not a control Lyapunov function (its rate cannot be made <= 0 "
                 f"where L_g phi_B = 0), so the output h = {output} is linearised instead: "
                 f"s = {tuple(s)}, nu = {a} + ({b}) {name}, the chain of {degree} integrators "
                 f"with nu = {nu} (poles at -k). V = s^T P s with A_cl^T P + P A_cl = -I has "
                 f"dV/dt = -|s|^2 < 0 for s != 0, on the region {singular} != 0 where the input "
-                f"transform is defined. V = 0 exactly at the points "
-                f"{', '.join(str(tuple(float(x) for x in p)) for p in points)}, which attract "
+                f"transform is defined. V = 0 exactly {where}, which attract "
                 f"every trajectory that stays in that region (the region of attraction is "
                 f"estimated by 'design').")
-    return Controller(gain, {name: u}, V, rate, certified, tuple(s), equilibria, argument,
-                      method="feedback linearisation", singular_set=(singular,))
+    notes = brockett_notes(base, reduced, points, values, what="target point (s = 0)",
+                           target_dim=target.dimension)
+    return Controller(gain, {name: u}, V, rate, certified, target, equilibria, argument,
+                      method="feedback linearisation", singular_set=(singular,), notes=notes)
 
 
 def _lyapunov_matrix(A: sp.Matrix) -> sp.Matrix:

@@ -44,6 +44,9 @@ def to_text(red) -> str:
         for name, u in c.inputs.items():
             out.append(f"controller  {name} = {u}")
         out.append(f"  dV/dt = {c.lyapunov_rate}" + ("  <= 0, proven on B" if c.certified else ""))
+        inv = c.invariant_set
+        out.append(f"  invariant set  dim {inv.dimension}: "
+                   + (", ".join(f"{e} = 0" for e in inv.equations) or "all of B"))
         for e in c.equilibria:
             out.append(f"  equilibrium {_vec(e.point, lambda x: f'{x:.6g}')}: {e.stability}")
         out.append(f"  LaSalle: {c.argument}")

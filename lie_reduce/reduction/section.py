@@ -15,7 +15,9 @@ import sympy as sp
 
 from lie_reduce.reduction._exact import group_symbols
 from lie_reduce.reduction.base_space import BaseSpace
+from lie_reduce.reduction.parameters import parameter_atoms, plain_atoms
 from lie_reduce.reduction.dynamics import ReducedSystem
+from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.subgroup import Subgroup
 
 
@@ -162,13 +164,16 @@ def build_section(group, subgroup: Subgroup, base: BaseSpace) -> Section | None:
     return Section(element, tuple(singular), verified)
 
 
+def frame_section(group, base: BaseSpace, frame) -> Section:
+    """The moving frame's cross-section as the section of pi, proven as any other."""
+    return Section(frame.section, frame.singular, _verify(frame.section, group, base))
+
+
 def _verify(element, group, base) -> bool:
-    symbols, _g = group_symbols(group)
-    n = group.space_dim
-    values = dict(zip(symbols, [element[i, j] for i in range(n) for j in range(n)]
-                      + ([element[i, n] for i in range(n)] if group.has_translation else [])))
-    ok = all(base.vanishes(e.xreplace(values) - r)
+    """pi(s(r)) = r and s(r) in G, exactly, modulo the constraints of B."""
+    ok = all(base.vanishes(on_section(e, element, group) - r)
              for e, r in zip(base.projection, base.coordinates))
+    n = group.space_dim
     R = sp.Matrix(element[:n, :n])
     return ok and all(base.vanishes(x) for x in R.T * R - sp.eye(n))
 
@@ -190,27 +195,65 @@ class Reconstruction:
 
 def reconstruction(group, subgroup: Subgroup, base: BaseSpace, section: Section,
                    reduced: ReducedSystem, drift, inputs: dict) -> Reconstruction:
-    """The fiber equation (5.4): Ad_s(xi - s^-1 Ts . dr/dt), split by input, on H's basis."""
-    s = sp.Matrix(section.element)
+    """The fiber equation (5.4): Ad_s(xi - s^-1 Ts . dr/dt), split by input, on H's basis.
+
+    Computed with the parameters' functions as plain symbols (sympy is far faster on them)
+    and each coefficient simplified on B once. The residual (the part of the twist outside
+    the algebra of H, zero in theory) is checked at points pi(g) of random g, in floats: the
+    exact test on these rational functions costs more than the rest of the reduction.
+    """
+    if not subgroup.basis:               # H trivial: g = s(r), there is no fiber
+        return Reconstruction((), {name: () for name in inputs}, True)
+    atoms = parameter_atoms(sp.Matrix(section.element), base.coordinates)
+    plain, back = plain_atoms(sp.Matrix(section.element), atoms)
+    s = sp.Matrix(plain)
     s_inv = sp.Matrix(group.inverse(s))
     Ad = sp.Matrix(group.adjoint(s))
-    H = sp.Matrix.hstack(*subgroup.basis) if subgroup.basis else sp.zeros(group.tangent_dim, 0)
-    left_inverse = (H.T * H).inv() * H.T if subgroup.basis else None
-    ok = True
+    to_plain = {atom: symbol for symbol, atom in back.items()}
+    H = sp.Matrix.hstack(*subgroup.basis).xreplace(to_plain)
+    # the coefficients need only (H^T H)^-1 H^T Ad_s, and the body twists of the section's
+    # partial derivatives: both once, cancelled, before any field is multiplied in
+    to_basis = ((H.T * H).inv() * H.T * Ad).applyfunc(sp.cancel)
+    partials = [sp.Matrix(group.vee(s_inv * sp.diff(s, r))).applyfunc(sp.cancel)
+                for r in base.coordinates]
+    residuals = []
 
     def fiber(twist, field):
-        nonlocal ok
-        s_dot = sum((sp.diff(s, r) * f for r, f in zip(base.coordinates, field)),
-                    sp.zeros(*s.shape))
-        body = sp.Matrix(group.vee(s_inv * s_dot))
-        eta = Ad * (sp.Matrix(twist) - body)
-        if left_inverse is None:
-            return ()
-        coeffs = left_inverse * eta
-        residual = eta - H * coeffs
-        ok = ok and all(base.vanishes(x) for x in residual)
-        return tuple(base.simplify(c) for c in coeffs)
+        twist = sp.Matrix(twist).xreplace(to_plain)
+        field = [sp.sympify(f).xreplace(to_plain) for f in field]
+        relative = twist - sum((P * f for P, f in zip(partials, field)),
+                               sp.zeros(group.tangent_dim, 1))
+        coeffs = (to_basis * relative).applyfunc(sp.cancel)
+        residuals.append((Ad * relative - H * coeffs).xreplace(back))
+        return tuple(base.simplify(c.xreplace(back)) for c in coeffs)
 
     d = fiber(drift, reduced.drift)
     ins = {name: fiber(t, reduced.inputs[name]) for name, t in inputs.items()}
-    return Reconstruction(d, ins, ok)
+    return Reconstruction(d, ins, _residual_free(residuals, group, base))
+
+
+def _residual_free(residuals, group, base, samples: int = 6, seed: int = 5) -> bool:
+    """Whether every residual is zero, in floats, at r = pi(g) for random g (generic
+    parameter values; points where it cannot be evaluated are skipped)."""
+    import numpy as np
+    from lie_reduce.reduction._sampled import _generic_value
+    exprs = [x for res in residuals for x in res if x != 0]
+    if not exprs:
+        return True
+    symbols, _g = group_symbols(group)
+    params = sorted(set().union(*(e.free_symbols for e in exprs + list(base.projection)))
+                    - set(base.coordinates) - set(symbols), key=str)
+    values = {p: _generic_value(p) / 10 for p in params}
+    pi = sp.lambdify(symbols, [e.xreplace(values) for e in base.projection], "numpy")
+    f = sp.lambdify(base.coordinates, [e.xreplace(values) for e in exprs], "numpy")
+    rng = np.random.default_rng(seed)
+    n = group.space_dim
+    worst = 0.0
+    for _ in range(samples):
+        g = group.sample(rng)
+        flat = list(g[:n, :n].ravel()) + (list(g[:n, n]) if group.has_translation else [])
+        with np.errstate(all="ignore"):
+            value = np.abs(np.asarray(f(*pi(*flat)), dtype=float))
+        if np.all(np.isfinite(value)):
+            worst = max(worst, float(np.max(value)))
+    return worst < 1e-8

@@ -13,8 +13,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import (group_symbols, nullspace, rational_points, row_basis,
-                                         vanishes_on_group)
+from lie_reduce.reduction._exact import (group_symbols, normalise_vector, nullspace,
+                                         rational_points, row_basis, vanishes_on_group)
 
 
 @dataclass(frozen=True)
@@ -83,20 +83,94 @@ def task_subgroup(phi, group, samples: int = 0) -> Subgroup:
     """
     n_dim = group.tangent_dim
     units = [sp.eye(n_dim)[:, k] for k in range(n_dim)]
+    phi, back = _half_angles(phi, group)
     c = [sp.expand(right_derivative(phi, group, e)) for e in units]
+    c, atom_values = _atoms_as_symbols(c, group)
     count = samples or 3 * n_dim + 6
     for attempt in range(3):
         points = rational_points(group, count, seed=attempt)
-        rows = [[ck.xreplace(pt) for ck in c] for pt in points]   # exact already
+        rows = [[ck.xreplace({**pt, **atom_values(pt, i, attempt)}) for ck in c]
+                for i, pt in enumerate(points)]   # exact already
         candidates = row_basis(nullspace(sp.Matrix(rows)))
         checks = [vanishes_on_group(sum(e * ck for e, ck in zip(eta, c)), group)
                   for eta in candidates]
         if all(ch is not False for ch in checks):
             verified = "symbolic" if all(checks) else "numeric"
-            basis = tuple(sp.ImmutableMatrix(b) for b in candidates)
+            basis = tuple(sp.ImmutableMatrix(_from_half_angles(b, back)) for b in candidates)
             return Subgroup(len(basis), basis, describe(basis, group), verified)
         count *= 2  # an unlucky sample set admitted a false direction: sample more
     raise RuntimeError("the invariance condition could not be solved consistently")
+
+
+def _half_angles(phi, group) -> tuple:
+    """sin(x), cos(x) of parameters alone as rational functions of t = tan(x/2), and the way back.
+
+    Exact elimination treats sin(a) and cos(a) as unrelated numbers, which loses every
+    direction whose invariance needs sin(a)**2 + cos(a)**2 = 1 (a translation along the unit
+    axis (0, sin a, cos a) of a line task). In t the identity holds by construction.
+    """
+    group_syms = set(group_symbols(group)[0])
+    args = sorted({f.args[0] for f in phi.atoms(sp.sin, sp.cos)
+                   if f.free_symbols and not f.free_symbols & group_syms},
+                  key=sp.default_sort_key)
+    if not args:
+        return phi, {}
+    t = {x: sp.Dummy(f"t{i}") for i, x in enumerate(args)}
+    rational = {}
+    for x, ti in t.items():
+        rational[sp.sin(x)] = 2 * ti / (1 + ti ** 2)
+        rational[sp.cos(x)] = (1 - ti ** 2) / (1 + ti ** 2)
+    return phi.xreplace(rational), {ti: sp.sin(x) / (1 + sp.cos(x)) for x, ti in t.items()}
+
+
+def _from_half_angles(vector, back: dict):
+    """A twist in t = tan(x/2) written in sin(x), cos(x) again, in canonical form."""
+    if not back:
+        return vector
+    from lie_reduce.reduction.parameters import simplify_parameters
+    return normalise_vector(sp.Matrix([simplify_parameters(x.xreplace(back)) for x in vector]))
+
+
+#: functions whose values at a rational point are transcendental numbers
+_TRANSCENDENTAL = (sp.sin, sp.cos, sp.tan, sp.exp, sp.log, sp.atan2, sp.atan, sp.asin, sp.acos)
+
+
+def _atoms_as_symbols(exprs: list, group) -> tuple:
+    """Transcendental functions of g (cos(p3/c)) as symbols of their own, and their values.
+
+    At a rational point cos(p3/c) is a new transcendental number for every point, and exact
+    elimination over the field they generate is hopeless. Sampling each such atom at an
+    independent rational value instead (sin and cos of one argument at a rational point of the
+    unit circle, so their identity still holds) asks the condition on a larger set than G: its
+    solutions are still invariant directions, so nothing false is admitted, and the proof on G
+    that follows decides the rest. Returns the rewritten expressions and
+    ``values(point, index, attempt) -> {symbol: Rational}``.
+    """
+    import random
+
+    group_syms = set(group_symbols(group)[0])
+    found = sorted({a for e in exprs for a in e.atoms(*_TRANSCENDENTAL)
+                    if a.free_symbols & group_syms}, key=sp.default_sort_key)
+    if not found:
+        return exprs, lambda point, index, attempt: {}
+    symbol = {a: sp.Dummy(f"t{i}") for i, a in enumerate(found)}
+    rewritten = [sp.expand(e.xreplace(symbol)) for e in exprs]
+
+    def values(point, index, attempt) -> dict:
+        rng = random.Random(1009 * attempt + index)
+        out, circle = {}, {}
+        for atom, sym in symbol.items():
+            if atom.func in (sp.sin, sp.cos):
+                if atom.args not in circle:
+                    m, k = rng.randint(1, 9), rng.randint(-9, 9)
+                    q = m * m + k * k
+                    circle[atom.args] = (sp.Rational(2 * m * k, q), sp.Rational(m * m - k * k, q))
+                out[sym] = circle[atom.args][0 if atom.func is sp.sin else 1]
+            else:
+                out[sym] = sp.Rational(rng.randint(1, 97), rng.randint(1, 13))
+        return out
+
+    return rewritten, values
 
 
 # ----------------------------------------------------------------------------- description
@@ -125,6 +199,9 @@ def describe(basis, group) -> str:
         return "trivial: the task breaks every symmetry (no reduction)"
     n = group.space_dim
     t = n if group.has_translation else 0
+    centre = _common_centre(basis, group)
+    if centre is not None:
+        return f"all rotations about the point ({', '.join(map(str, centre))})"
     pure_rot = [b for b in basis if not t or all(x == 0 for x in b[:t])]
     pure_trans = [b for b in basis if t and all(x == 0 for x in b[t:])]
     if t and len(pure_rot) + len(pure_trans) != len(basis):
@@ -147,6 +224,26 @@ def describe(basis, group) -> str:
         else:
             parts.append(f"translations along {where}")
     return " and ".join(parts)
+
+
+def _common_centre(basis, group):
+    """The point q when the algebra is all rotations about q (off the origin), else None."""
+    n = group.space_dim
+    if not group.has_translation or len(basis) != (1 if n == 2 else 3):
+        return None
+    W = sp.Matrix.hstack(*[sp.Matrix(b[n:, 0]) for b in basis])
+    if W.rank(simplify=True) != W.shape[0]:
+        return None
+    q = sp.Matrix(sp.symbols(f"q0:{n}"))
+    equations = []
+    for b in basis:
+        v, w = sp.Matrix(b[:n, 0]), sp.Matrix(b[n:, 0])
+        equations += list(v - (q.cross(w) if n == 3 else w[0] * sp.Matrix([q[1], -q[0]])))
+    solution = sp.solve(equations, list(q), dict=True)
+    if not solution:
+        return None
+    centre = [sp.factor(solution[0].get(x, x)) for x in q]
+    return None if all(c == 0 for c in centre) or any(c in q for c in centre) else centre
 
 
 def _describe_coupled(basis, group) -> str:
