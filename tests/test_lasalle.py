@@ -20,7 +20,8 @@ from scipy.integrate import solve_ivp
 from lie_reduce.bridge import numeric_function
 from lie_reduce.reduction import reduce
 from lie_reduce.reduction.base_space import BaseSpace
-from lie_reduce.reduction.controller import NumericSet, brockett_notes
+from lie_reduce.reduction.brockett import brockett_notes
+from lie_reduce.reduction.invariant_set import NumericSet
 from lie_reduce.reduction.dynamics import ReducedSystem
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,8 +12,9 @@ from __future__ import annotations
 import sympy as sp
 
 from lie_reduce.reduction.base_space import BaseSpace
-from lie_reduce.reduction.controller import (Controller, NoController, _classify, _lie,
-                                             brockett_notes, describe_set)
+from lie_reduce.reduction.brockett import brockett_notes
+from lie_reduce.reduction.controller import Controller, NoController, lie_derivative
+from lie_reduce.reduction.invariant_set import classify, describe_set
 from lie_reduce.reduction.dynamics import ReducedSystem
 
 
@@ -27,17 +28,17 @@ def linearizing_controller(base: BaseSpace, reduced: ReducedSystem, output, gain
     f0 = reduced.drift
     s = [sp.expand(output)]
     while True:
-        b = base.simplify(_lie(s[-1], f1, coords))
+        b = base.simplify(lie_derivative(s[-1], f1, coords))
         if not base.vanishes(b):
             break
         if len(s) >= base.dim:
             raise NoController(f"the output {output} has no relative degree on B")
-        s.append(base.simplify(_lie(s[-1], f0, coords)))
+        s.append(base.simplify(lie_derivative(s[-1], f0, coords)))
     degree = len(s)
     if degree < base.dim:
         raise NoController(f"the output {output} has relative degree {degree} < dim B = "
                            f"{base.dim}: the zero dynamics would need an analysis of their own")
-    a = base.simplify(_lie(s[-1], f0, coords))
+    a = base.simplify(lie_derivative(s[-1], f0, coords))
     lam = sp.Symbol("lambda")
     c = sp.Poly(sp.expand((lam + gain) ** degree), lam).all_coeffs()[::-1][:degree]
     S = sp.Matrix(s)
@@ -50,7 +51,7 @@ def linearizing_controller(base: BaseSpace, reduced: ReducedSystem, output, gain
     P = _lyapunov_matrix(A)
     V = sp.expand((S.T * P * S)[0])
     closed = reduced.field({name: u})
-    rate = base.simplify(_lie(V, closed, coords))
+    rate = base.simplify(lie_derivative(V, closed, coords))
     certified = base.vanishes(rate + (S.T * S)[0])
     if certified:
         rate = -sum(si ** 2 for si in s)
@@ -64,7 +65,7 @@ def linearizing_controller(base: BaseSpace, reduced: ReducedSystem, output, gain
     where = (f"at the points {listed}" if target.dimension == 0 else
              f"on {{s = 0}}, a set of dimension {target.dimension} ({target.evidence})"
              + (f" with the isolated points {listed}" if points else ""))
-    equilibria = tuple(_classify(p, closed, base, values, V) for p in points)
+    equilibria = tuple(classify(p, closed, base, values, V) for p in points)
     argument = (f"phi_B is not a control Lyapunov function (its rate cannot be made <= 0 "
                 f"where L_g phi_B = 0), so the output h = {output} is linearised instead: "
                 f"s = {tuple(s)}, nu = {a} + ({b}) {name}, the chain of {degree} integrators "
