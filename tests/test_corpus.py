@@ -57,28 +57,25 @@ OWN = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 
 CHECKS = ("algebra", "invariance", "rank", "section", "task")
 
-#: spec -> {check or "*": reason}: what fails today (strict xfail; a fix shows as XPASS)
-XFAIL: dict = {
-    # --- reduce raises ---------------------------------------------------------------------------
-    "se2_circle_norm_quotient": {
-        # phi = (|p| - rho)^2/2 + 1 - (R21 p1 - R11 p2)/|p|: H and B are found (rotations about
-        # the origin, r = R^T p), then restricting phi to B fails on the quotient by |p|
-        "*": "reduce raises PolynomialError: 1/(r1**2 + r2**2) contains an element of the set "
-             "of generators."},
-    # --- reduce does not finish (only run with LIE_REDUCE_SLOW=1) --------------------------------
-    "se3_cylinder_x": {
-        "*": "reduce does not finish (> 120 s): stuck in controller.design_controller -> "
-             "_lasalle_polynomials -> BaseSpace.normal_form (earlier today in "
-             "express_in_base -> _fit -> _exact.solve_linear, fitting phi_B)"},
-}
+#: spec -> {check or "*": reason}: what fails today (strict xfail; a fix shows as XPASS).
+#: Empty at the last run: every spec passes every check. Earlier the same day, with the engine
+#: in other states, these failed and were listed here (kept as examples of the format):
+#:   "se2_circle_norm_quotient": {"*": "reduce raises PolynomialError: 1/(r1**2 + r2**2)
+#:       contains an element of the set of generators."},
+#:   "se3_line_param": {"algebra": "engine H has dim 1 (rotations about (0, sin a, cos a));
+#:       the numeric null space has dim 2 (plus translations along d)", "invariance": ...,
+#:       "rank": ...},
+#:   "se3_cylinder_x": {"*": "reduce does not finish (> 120 s) ..."}
+XFAIL: dict = {}
 
-#: specs not run by default, to keep this module near 60 s CPU (the reduction's CPU time today;
-#: the other specs take 0.2-7 s each); LIE_REDUCE_SLOW=1 runs them
+#: specs not run by default, to keep this module near 60 s CPU (the reduction's time at the
+#: last run; the other specs take 0.2-7 s CPU each); LIE_REDUCE_SLOW=1 runs them
 SLOW: dict = {
     "se3_line_follow": "reduce takes ~10 s CPU (15 s wall)",
-    "se3_needle_sphere_centre_param": "reduce takes ~9 s CPU (13 s wall; it hung, > 120 s, "
-                                      "earlier today, in base_space.find_constraints)",
-    "se3_cylinder_x": "reduce does not finish in 120 s",
+    "se3_needle_sphere_centre_param": "reduce takes ~9 s CPU (it hung, > 120 s, earlier today, "
+                                      "in base_space.find_constraints)",
+    "se3_cylinder_x": "reduce takes ~15 s (it hung, > 120 s, earlier today, in "
+                      "express_in_base and then in controller._lasalle_polynomials)",
 }
 RUN_SLOW = os.environ.get("LIE_REDUCE_SLOW", "") not in ("", "0")
 #: a reduction that runs longer than this is aborted (SIGALRM) and reported as a failure

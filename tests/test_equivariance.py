@@ -61,13 +61,10 @@ OWN = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 #: spec -> {check or "*": reason}; checks: reduces, algebra, base_dim, time (strict xfails:
 #: a fix shows as XPASS; the entries of SLOW specs apply with LIE_REDUCE_SLOW=1)
 XFAIL: dict = {
-    "se2_circle_norm_quotient": {
-        "*": "the original spec does not reduce: PolynomialError: 1/(r1**2 + r2**2) contains "
-             "an element of the set of generators."},
     "se3_line_follow": {
-        "*": "the moved reduction does not finish in 200 s (the original: ~9 s CPU)"},
+        "*": "the moved reduction does not finish in 200 s (the original: ~10 s CPU)"},
     "so3_full_attitude": {
-        "*": "the moved reduction does not finish in 200 s (the original: ~19 s CPU)"},
+        "*": "the moved reduction does not finish in 200 s (the original: ~7-19 s CPU)"},
     "se3_needle_plane_tilted": {
         "*": "the moved reduction takes ~170 s wall, 124 s CPU (the original: ~1 s CPU), over "
              "the 120 s limit"},
@@ -81,9 +78,10 @@ XFAIL: dict = {
              "set of generators."},
 }
 
-#: specs not run by default, to keep this module near 30 s: the original and moved reductions
-#: together take long (wall seconds measured today on a loaded 2-core machine, original +
-#: moved); ``LIE_REDUCE_SLOW=1`` runs them (and their ``XFAIL`` entries apply)
+#: specs not run by default, to keep this module near 40 s CPU: the original and moved
+#: reductions together take long (wall seconds, original + moved, measured today on a loaded
+#: 2-core machine, where CPU seconds are about 2/3 of these); ``LIE_REDUCE_SLOW=1`` runs them
+#: (and their ``XFAIL`` entries apply)
 SLOW: dict = {
     "needle_observer": "2.8 s + 18 s",
     "needle_obstacles": "4.4 s + 12 s",
@@ -97,9 +95,9 @@ SLOW: dict = {
     "se3_sphere_norm": "8.0 s + 9.5 s",
     "so3_axis_param": "1.6 s + 11 s",
     "so3_point_axis": "1.1 s + 7.2 s",
-    "se3_line_follow": "the moved reduction does not finish in 60 s",
-    "se3_needle_plane_tilted": "1.4 s + the moved reduction does not finish in 60 s",
-    "so3_full_attitude": "the moved reduction does not finish in 60 s",
+    "se3_line_follow": "~15 s + the moved one does not finish in 200 s",
+    "se3_needle_plane_tilted": "~1.4 s + ~170 s",
+    "so3_full_attitude": "~10 s + the moved one does not finish in 200 s",
     "se3_line_param": "~7 s + ~65 s CPU (then the moved one raises)",
     "se3_cylinder_x": "the original does not finish in 120 s",
     "se3_needle_sphere_centre_param": "~9 s + over 200 s",

@@ -59,14 +59,10 @@ NOT_TO_THE_TASK = {
                           "1), not the point; the tool says so",
     "se2_unicycle_pose": "Brockett's condition fails (driftless, rank 2 < 3): no smooth "
                          "static feedback stabilises the pose; the tool says so",
-    "se3_needle_sphere_offset": "the sphere's centre is far from the sampled starts and the "
-                                "needle turns at kappa: 40 time units are too short",
-    "se3_needle_sphere_centre_param": "as se3_needle_sphere_offset",
-    "se3_needle_plane_rational": "the damping controller's rate vanishes on a large part of "
-                                 "B: slow convergence within the horizon",
-    "se3_needle_plane_tilted": "as se3_needle_plane_rational",
-    "se2_circle_centre_param": "5 of 8 starts within the horizon (k = 0.3, as "
-                               "se2_circle_offset); the others are still converging",
+    # not understood yet (issue 17): phi never increases, but 0 of 8 starts reach phi ~ 0 in
+    # 40 time units, while the bundled needle_sphere with the same kappa = 1, rho = 2 does
+    "se3_needle_sphere_offset": "0/8 starts reach the task within the horizon (open)",
+    "se3_needle_sphere_centre_param": "as se3_needle_sphere_offset (open)",
 }
 
 GAIN = sp.Symbol("k", real=True)

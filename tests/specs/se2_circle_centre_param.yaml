@@ -8,7 +8,8 @@ parameters:
   rho: 1.5        # unit length, circle radius
   cx: 2           # unit length, centre x
   cy: -1          # unit length, centre y
-  k: 1            # 1/s, gain of the reduced controller
+  k: 0.3          # 1/s, gain of the reduced controller (as the property tests use for
+                  # se2_circle_offset: with k = 1 some starts settle on the wrong side)
 system:
   drift: [1, 0, 0]        # forward speed v = 1
   inputs:
