@@ -32,7 +32,7 @@ from lie_reduce.reduction.dynamics import (NotInBase, ReducedSystem, express_in_
 from lie_reduce.reduction.moving_frame import is_algebraic, moving_frame
 from lie_reduce.reduction.parameters import (parameter_atoms, simplify_coefficients,
                                              simplify_parameters)
-from lie_reduce.reduction.restrict import on_section
+from lie_reduce.reduction.restrict import on_section, section_values
 from lie_reduce.reduction.section import (Reconstruction, Section, build_section,
                                           frame_section, reconstruction)
 from lie_reduce.reduction.subgroup import Subgroup, finite_invariance_error, task_subgroup
@@ -182,7 +182,7 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
         controller = _controller(spec, B_work, reduced, phi_B, gain, values, group,
                                  section_work, late_notes, shift)
         if controller is not None:
-            late_notes.extend(getattr(controller, "notes", ()))
+            late_notes.extend(controller.notes)
         return checked, section, rec, phi_B, controller, tuple(late_notes)
 
     if not deferred:
@@ -249,11 +249,7 @@ def moved_by(F, group, shift):
         return F
     g, symbols = group.symbolic_element("sympy")
     moved = sp.Matrix(shift) * sp.Matrix(g)
-    n = group.space_dim
-    entries = [moved[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        entries += [moved[i, n] for i in range(n)]
-    return simplify_coefficients(F.xreplace(dict(zip(symbols.values(), entries))),
+    return simplify_coefficients(F.xreplace(section_values(moved, group)),
                                  list(symbols.values()))
 
 

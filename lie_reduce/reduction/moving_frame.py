@@ -38,6 +38,7 @@ import sympy as sp
 
 from lie_reduce.reduction._exact import group_symbols, nullspace
 from lie_reduce.reduction.parameters import simplify_coefficients, simplify_parameters
+from lie_reduce.reduction.restrict import section_values
 
 __all__ = ["MovingFrame", "moving_frame", "split_algebra", "is_algebraic"]
 
@@ -314,7 +315,7 @@ def _moved(group, frame0: MovingFrame, shift) -> MovingFrame:
     """The frame of H = g0 H0 g0^-1 from that of H0: pi(g) = pi0(g0^-1 g), s(r) = g0 s0(r)."""
     symbols, g = group_symbols(group)
     moved = sp.Matrix(group.inverse(shift)) * sp.Matrix(g)
-    on_moved = _entries_map(group, moved)
+    on_moved = section_values(moved, group)
     gens = list(symbols)
     projection = tuple(simplify_coefficients(e.xreplace(on_moved), gens)
                        for e in frame0.projection)
@@ -324,15 +325,6 @@ def _moved(group, frame0: MovingFrame, shift) -> MovingFrame:
     return MovingFrame(projection, frame0.coordinates, frame0.constraints, section, validity,
                        frame0.singular, frame0.cross_section + f", moved by g0 = {sp.sstr(shift.tolist())}",
                        frame0.algebraic, frame0, sp.ImmutableMatrix(shift))
-
-
-def _entries_map(group, element) -> dict:
-    symbols, _g = group_symbols(group)
-    n = group.space_dim
-    values = [element[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        values += [element[i, n] for i in range(n)]
-    return dict(zip(symbols, values))
 
 
 def _frame(projection, coords, constraints, R_r, p_r, validity, singular, words, algebraic):
