@@ -59,19 +59,23 @@ BUNDLED = [p for p in sorted((ROOT / "derivations").glob("*.yaml")) if _plain_ki
 OWN = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 
 #: spec -> {check or "*": reason}; checks: reduces, algebra, base_dim, time (strict xfails:
-#: a fix shows as XPASS; the entries of SLOW specs apply with LIE_REDUCE_SLOW=1)
+#: a fix shows as XPASS). Every spec run by default passes today; these entries are for the
+#: SLOW specs and apply with LIE_REDUCE_SLOW=1 (measured in that mode, limit 120 s).
 XFAIL: dict = {
     "se3_line_follow": {
-        "*": "the moved reduction does not finish in 200 s (the original: ~10 s CPU)"},
+        "*": "the moved reduction does not finish in 120 s (nor in 200 s in a separate run; the "
+             "original: ~10 s CPU)"},
     "so3_full_attitude": {
-        "*": "the moved reduction does not finish in 200 s (the original: ~7-19 s CPU)"},
+        "*": "the moved reduction does not finish in 120 s (nor in 200 s in a separate run; the "
+             "original: ~7-19 s CPU)"},
     "se3_needle_plane_tilted": {
-        "*": "the moved reduction takes ~170 s wall, 124 s CPU (the original: ~1 s CPU), over "
-             "the 120 s limit"},
-    "se3_cylinder_x": {"*": "the original reduction does not finish in 120 s"},
+        "*": "the moved reduction does not finish in 120 s (170 s wall, 124 s CPU in a separate "
+             "run; the original: ~1 s)"},
+    "se3_cylinder_x": {
+        "*": "the moved reduction does not finish in 120 s (the original: ~15 s)"},
     "se3_needle_sphere_centre_param": {
-        "*": "the moved reduction takes > 200 s (216 s wall, 193 s CPU in one run, over 250 s "
-             "in another; the original: ~9 s), over the 120 s limit"},
+        "*": "the moved reduction does not finish in 120 s (216 s wall in a separate run; the "
+             "original: ~9 s)"},
     "se3_line_param": {
         "*": "the moved spec does not reduce (after ~65 s CPU): PolynomialError: "
              "sqrt(-24*_atom0_...*_atom1_... + 7*_atom1_...**2 + 9) contains an element of the "
@@ -79,28 +83,27 @@ XFAIL: dict = {
 }
 
 #: specs not run by default, to keep this module near 40 s CPU: the original and moved
-#: reductions together take long (wall seconds, original + moved, measured today on a loaded
-#: 2-core machine, where CPU seconds are about 2/3 of these); ``LIE_REDUCE_SLOW=1`` runs them
-#: (and their ``XFAIL`` entries apply)
+#: reductions together take long (CPU seconds, original + moved, at the last
+#: LIE_REDUCE_SLOW=1 run); ``LIE_REDUCE_SLOW=1`` runs them (and their ``XFAIL`` entries apply)
 SLOW: dict = {
-    "needle_observer": "2.8 s + 18 s",
-    "needle_obstacles": "4.4 s + 12 s",
-    "needle_planar": "4.1 s + 10 s",
-    "needle_robust": "1.9 s + 11 s",
-    "se2_line_angle": "2.0 s + 9.3 s",
-    "se2_line_param_offset": "2.3 s + 12 s",
-    "se2_line_slope": "4.1 s + 16 s",
-    "se3_attitude_altitude": "2.1 s + 17 s",
-    "se3_helix_follow": "3.9 s + 7.9 s",
-    "se3_sphere_norm": "8.0 s + 9.5 s",
-    "so3_axis_param": "1.6 s + 11 s",
-    "so3_point_axis": "1.1 s + 7.2 s",
-    "se3_line_follow": "~15 s + the moved one does not finish in 200 s",
-    "se3_needle_plane_tilted": "~1.4 s + ~170 s",
-    "so3_full_attitude": "~10 s + the moved one does not finish in 200 s",
-    "se3_line_param": "~7 s + ~65 s CPU (then the moved one raises)",
-    "se3_cylinder_x": "the original does not finish in 120 s",
-    "se3_needle_sphere_centre_param": "~9 s + over 200 s",
+    "needle_observer": "2.1 s + 5.1 s",
+    "needle_obstacles": "1.2 s + 3.2 s",
+    "needle_planar": "1.3 s + 3.1 s",
+    "needle_robust": "1.3 s + 3.3 s",
+    "se2_line_angle": "1.3 s + 3.6 s",
+    "se2_line_param_offset": "1.4 s + 4.1 s",
+    "se2_line_slope": "1.3 s + 3.1 s",
+    "se3_attitude_altitude": "1.7 s + 7.8 s",
+    "se3_helix_follow": "2.7 s + 5.3 s",
+    "se3_sphere_norm": "5.4 s + 6.9 s",
+    "so3_axis_param": "1.1 s + 3.6 s",
+    "so3_point_axis": "0.8 s + 3.5 s",
+    "se3_line_follow": "~10 s + the moved one does not finish in 120 s",
+    "se3_needle_plane_tilted": "~1 s + the moved one does not finish in 120 s",
+    "so3_full_attitude": "~10 s + the moved one does not finish in 120 s",
+    "se3_line_param": "~5 s + ~65 s (then the moved one raises)",
+    "se3_cylinder_x": "~15 s + the moved one does not finish in 120 s",
+    "se3_needle_sphere_centre_param": "~9 s + the moved one does not finish in 120 s",
 }
 RUN_SLOW = os.environ.get("LIE_REDUCE_SLOW", "") not in ("", "0")
 REDUCE_LIMIT_S = 120 if RUN_SLOW else 60
