@@ -224,8 +224,9 @@ def nullspace(matrix: sp.Matrix) -> list:
 _PRIME = 2 ** 61 - 1
 
 
-def _generic(x) -> sp.Rational:
-    """A fixed generic rational for a parameter or a function of parameters."""
+def generic_value(x) -> sp.Rational:
+    """A fixed generic rational for a parameter or an opaque expression (the same in every
+    call, so decisions made at generic values are reproducible)."""
     import zlib
     h = zlib.crc32(sp.srepr(x).encode())
     return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
@@ -244,7 +245,7 @@ def _nullspace_by_structure(matrix: sp.Matrix):
     import flint
     atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
              if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
-    generic = matrix.xreplace({x: _generic(x) for x in atoms})
+    generic = matrix.xreplace({x: generic_value(x) for x in atoms})
     if not all(x.is_Rational for x in generic):
         return None
     entries = [int(x.p) % _PRIME * pow(int(x.q), -1, _PRIME) % _PRIME for x in generic]

@@ -10,18 +10,11 @@ from __future__ import annotations
 
 import itertools
 import random
-import zlib
 from dataclasses import dataclass
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import _is_opaque, rank, rational_points
-
-
-def _generic_value(atom) -> sp.Rational:
-    """A fixed generic rational for an opaque expression (the same in every call)."""
-    h = zlib.crc32(sp.srepr(atom).encode())
-    return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
+from lie_reduce.reduction._exact import _is_opaque, generic_value, rank, rational_points
 
 
 @dataclass(frozen=True)
@@ -49,7 +42,7 @@ class SamplePoints:
         as independent symbols too; so decisions stay in fast rational arithmetic.
         """
         expr = sp.sympify(expr)
-        opaque = {x: _generic_value(x) for x in sp.preorder_traversal(expr)
+        opaque = {x: generic_value(x) for x in sp.preorder_traversal(expr)
                   if _is_opaque(x) and x.free_symbols}
         if opaque:
             expr = expr.xreplace(opaque)

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import sympy as sp
 
 from lie_reduce.reduction._exact import _is_opaque, solve_linear, vanishes_on_group
-from lie_reduce.reduction._sampled import PRIME, SamplePoints, _generic_value, modular_values
+from lie_reduce.reduction._exact import generic_value
+from lie_reduce.reduction._sampled import PRIME, SamplePoints, modular_values
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.subgroup import left_derivative
@@ -84,7 +85,7 @@ def _support(exponents, r_points, values):
               for x in sp.preorder_traversal(e) if _is_opaque(x) and x.free_symbols}
     free = set().union(*(sp.sympify(v).free_symbols for v in values),
                        *(sp.sympify(v).free_symbols for rv in r_points for v in rv))
-    generic = {**{x: _generic_value(x) for x in opaque}, **{p: _generic_value(p) for p in free}}
+    generic = {**{x: generic_value(x) for x in opaque}, **{p: generic_value(p) for p in free}}
     try:
         r_mod = [modular_values([sp.sympify(v).xreplace(generic) for v in rv])
                  for rv in r_points]

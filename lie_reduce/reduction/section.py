@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import group_symbols
+from lie_reduce.reduction._exact import generic_value, group_symbols
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.parameters import parameter_atoms, plain_atoms
 from lie_reduce.reduction.dynamics import ReducedSystem
@@ -236,14 +236,13 @@ def _residual_free(residuals, group, base, samples: int = 6, seed: int = 5) -> b
     """Whether every residual is zero, in floats, at r = pi(g) for random g (generic
     parameter values; points where it cannot be evaluated are skipped)."""
     import numpy as np
-    from lie_reduce.reduction._sampled import _generic_value
     exprs = [x for res in residuals for x in res if x != 0]
     if not exprs:
         return True
     symbols, _g = group_symbols(group)
     params = sorted(set().union(*(e.free_symbols for e in exprs + list(base.projection)))
                     - set(base.coordinates) - set(symbols), key=str)
-    values = {p: _generic_value(p) / 10 for p in params}
+    values = {p: generic_value(p) / 10 for p in params}
     pi = sp.lambdify(symbols, [e.xreplace(values) for e in base.projection], "numpy")
     f = sp.lambdify(base.coordinates, [e.xreplace(values) for e in exprs], "numpy")
     rng = np.random.default_rng(seed)
