@@ -29,11 +29,8 @@ is set, and then run under a ``REDUCE_LIMIT_S`` alarm (their xfails still apply)
 """
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -44,6 +41,8 @@ import sympy as sp
 import lie_reduce
 from lie_reduce.bridge import numeric_function
 from lie_reduce.spec import load_spec
+
+from corpus_helpers import REDUCE_LIMIT_S, spec_params, with_alarm
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -77,31 +76,13 @@ SLOW: dict = {
     "se3_cylinder_x": "reduce takes ~15 s (it hung, > 120 s, earlier today, in "
                       "express_in_base and then in controller._lasalle_polynomials)",
 }
-RUN_SLOW = os.environ.get("LIE_REDUCE_SLOW", "") not in ("", "0")
-#: a reduction that runs longer than this is aborted (SIGALRM) and reported as a failure
-REDUCE_LIMIT_S = 120 if RUN_SLOW else 60
 
 
 def _params(check: str) -> list:
-    out = []
-    for path in BUNDLED + OWN:
-        marks = []
-        reasons = XFAIL.get(path.stem, {})
-        reason = reasons.get("*") or reasons.get(check)
-        if path.stem in SLOW and not RUN_SLOW:
-            marks.append(pytest.mark.skip(reason=f"slow: {SLOW[path.stem]} "
-                                                 f"(LIE_REDUCE_SLOW=1 runs it)"))
-        elif reason:
-            marks.append(pytest.mark.xfail(strict=True, reason=reason))
-        out.append(pytest.param(path, id=path.stem, marks=marks))
-    return out
+    return spec_params(BUNDLED + OWN, check, XFAIL, SLOW)
 
 
 # ----------------------------------------------------------------------------- reductions
-class ReduceTimeout(Exception):
-    """A reduction ran past REDUCE_LIMIT_S."""
-
-
 class ReduceFailed(Exception):
     """``reduce`` raised (the message is its error; the cause is the original exception)."""
 
@@ -124,24 +105,6 @@ def _content_key(spec) -> tuple:
 _REDUCED: dict = {}     # content key -> (Reduction or exception, seconds)
 
 
-def _with_alarm(seconds: float, fn, *args):
-    """``fn(*args)``, aborted with ReduceTimeout after ``seconds`` (main thread only)."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal,
-                                                                                "SIGALRM"):
-        return fn(*args)
-
-    def on_alarm(_signum, _frame):
-        raise ReduceTimeout(f"reduce did not finish in {seconds:g} s")
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        return fn(*args)
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 def _reduce(path: Path):
     """The Reduction of a spec, once per distinct content; an error is cached and re-raised."""
     spec = load_spec(path)
@@ -149,7 +112,7 @@ def _reduce(path: Path):
     if key not in _REDUCED:
         start = time.perf_counter()
         try:
-            value = _with_alarm(REDUCE_LIMIT_S, lie_reduce.reduce, spec)
+            value = with_alarm(REDUCE_LIMIT_S, lie_reduce.reduce, spec)
         except Exception as exc:  # noqa: BLE001 - re-raised by every test of this spec
             value = exc
         _REDUCED[key] = (value, time.perf_counter() - start)

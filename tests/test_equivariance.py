@@ -32,9 +32,6 @@ Each reduction runs once per module (original first, then moved) under a SIGALRM
 from __future__ import annotations
 
 import ast
-import os
-import signal
-import threading
 import time
 from pathlib import Path
 
@@ -46,6 +43,8 @@ import yaml
 import lie_reduce
 from lie_reduce.bridge import numeric_function
 from lie_reduce.spec import load_spec
+
+from corpus_helpers import REDUCE_LIMIT_S, spec_params, with_alarm
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -105,23 +104,10 @@ SLOW: dict = {
     "se3_cylinder_x": "~15 s + the moved one does not finish in 120 s",
     "se3_needle_sphere_centre_param": "~9 s + the moved one does not finish in 120 s",
 }
-RUN_SLOW = os.environ.get("LIE_REDUCE_SLOW", "") not in ("", "0")
-REDUCE_LIMIT_S = 120 if RUN_SLOW else 60
 
 
 def _params(check: str) -> list:
-    out = []
-    for path in BUNDLED + OWN:
-        marks = []
-        reasons = XFAIL.get(path.stem, {})
-        reason = reasons.get("*") or reasons.get(check)
-        if path.stem in SLOW and not RUN_SLOW:
-            marks.append(pytest.mark.skip(reason=f"slow: {SLOW[path.stem]} "
-                                                 f"(LIE_REDUCE_SLOW=1 runs it)"))
-        elif reason:
-            marks.append(pytest.mark.xfail(strict=True, reason=reason))
-        out.append(pytest.param(path, id=path.stem, marks=marks))
-    return out
+    return spec_params(BUNDLED + OWN, check, XFAIL, SLOW)
 
 
 # ----------------------------------------------------------------------------- g0
@@ -233,29 +219,8 @@ def moved_yaml(path: Path) -> str:
 
 
 # ----------------------------------------------------------------------------- reductions
-class ReduceTimeout(Exception):
-    """A reduction ran past REDUCE_LIMIT_S."""
-
-
 class ReduceFailed(Exception):
     """``reduce`` raised (the message is its error; the cause is the original exception)."""
-
-
-def _with_alarm(seconds: float, fn, *args):
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal,
-                                                                                "SIGALRM"):
-        return fn(*args)
-
-    def on_alarm(_signum, _frame):
-        raise ReduceTimeout(f"reduce did not finish in {seconds:g} s")
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        return fn(*args)
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 _REDUCED: dict = {}     # (path, moved) -> (Reduction or exception, (wall s, CPU s))
@@ -268,7 +233,7 @@ def _reduction(path: Path, moved: bool):
         source = moved_yaml(path) if moved else load_spec(path)
         start, cpu = time.perf_counter(), time.process_time()
         try:
-            value = _with_alarm(REDUCE_LIMIT_S, lie_reduce.reduce, source)
+            value = with_alarm(REDUCE_LIMIT_S, lie_reduce.reduce, source)
         except Exception as exc:  # noqa: BLE001 - re-raised by every test of this spec
             value = exc
         _REDUCED[key] = (value, (time.perf_counter() - start, time.process_time() - cpu))

@@ -26,29 +26,10 @@ from lie_reduce.reduction.dynamics import ReducedSystem
 
 ROOT = Path(__file__).resolve().parent.parent
 
-UNICYCLE_POINT = """
-name: uni_point
-group: SE2
-parameters:
-  k: 1
-system:
-  inputs:
-    v: [1, 0, 0]
-    w: [0, 0, 1]
-task: 0.5 * norm(p)**2
-"""
-
-UNICYCLE_PARK = """
-name: uni_park
-group: SE2
-parameters:
-  k: 1
-system:
-  inputs:
-    v: [1, 0, 0]
-    w: [0, 0, 1]
-task: 0.5 * norm(p)**2 + (1 - R[0, 0])
-"""
+SPECS = ROOT / "tests" / "specs"
+#: the corpus's unicycles: reaching a point (heading free) and parking with heading
+UNICYCLE_POINT = str(SPECS / "se2_unicycle_point.yaml")
+UNICYCLE_PARK = str(SPECS / "se2_unicycle_pose.yaml")
 
 
 @functools.cache
