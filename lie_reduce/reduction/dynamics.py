@@ -94,9 +94,9 @@ def _support(exponents, r_points, values):
         return list(range(len(exponents)))
     cols = len(exponents)
     entries = []
+    top = max((max(e) for e in exponents), default=0)
     for rv, fv in zip(r_mod, f_mod):
         powers = [[1] for _ in rv]
-        top = max((max(e) for e in exponents), default=0)
         for i, x in enumerate(rv):
             for _ in range(top):
                 powers[i].append(powers[i][-1] * x % PRIME)
