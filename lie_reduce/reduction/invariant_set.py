@@ -9,6 +9,7 @@ set of positive dimension is described by its equations, not by points.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -163,8 +164,8 @@ def describe_set(equations, base: BaseSpace, values: dict, closed,
         return InvariantSet(base.dim, equations, (), True, "no equation: all of B", stationary)
     exact_system = (system if solve_with is None else
                     numeric_system(list(solve_with) + list(base.constraints), values))
-    points, free, solved = _exact_solutions(exact_system, coords)
-    if solved and not free and points:
+    points, complex_dim, solved = _exact_solutions(exact_system, coords)
+    if solved and complex_dim == 0 and points:
         return InvariantSet(0, equations, tuple(_sorted(points)), True,
                             "sympy's exact solve gives finitely many real points")
     numeric = NumericSet(system, coords)
@@ -185,13 +186,15 @@ def describe_set(equations, base: BaseSpace, values: dict, closed,
                 f"{', '.join(map(str, sorted(set(dims))))}"
                 if dims else f"none of {SET_STARTS} Gauss-Newton searches from random starts "
                              f"found a real point of it")
-    if free:
-        evidence += "; sympy's exact solve gives " + "; ".join(
-            _free_solution(sol, coords) for sol in free)
-    elif not solved:
-        evidence += "; sympy's exact solve did not finish"
-    elif not points:
-        evidence += "; sympy's exact solve returned no real point"
+    if not solved:
+        evidence += "; its exact Groebner basis or solve did not finish"
+    elif complex_dim < 0:
+        evidence += "; its exact Groebner basis is {1}: it has no point, real or complex"
+    elif complex_dim > 0:
+        evidence += (f"; its exact Groebner basis gives complex dimension {complex_dim} "
+                     f"(an upper bound of the real one)")
+    else:
+        evidence += "; sympy's exact solve of its zero-dimensional ideal gives no real point"
     return InvariantSet(dimension, equations, tuple(_sorted(isolated)), False, evidence,
                         _stationary(closed, coords, values, on_continuum))
 
@@ -203,26 +206,43 @@ def numeric_system(exprs, values) -> list:
 
 
 def _exact_solutions(system, coords):
-    """sympy's solve: (real points, solutions that leave coordinates free, whether it ran)."""
+    """Exact real points of the system: (points, complex dimension, whether it was decided).
+
+    A Groebner basis (grevlex, the cheap order) decides first: the basis {1} has no point, a
+    positive-dimensional ideal has no finite list of points (its complex dimension is read off
+    the leading monomials), and only a zero-dimensional one goes to sympy's solve, which is
+    fast there (on SO(3) it spends seconds on a positive-dimensional system to return nothing).
+    """
+    try:
+        basis = sp.groebner(system, *coords, order="grevlex")
+    except (NotImplementedError, sp.PolificationFailed):
+        return [], None, False
+    if basis.exprs == [1]:
+        return [], -1, True
+    if not basis.is_zero_dimensional:
+        return [], _complex_dimension(basis, coords), True
     try:
         solutions = sp.solve(system, coords, dict=True)
     except NotImplementedError:
-        return [], [], False
-    points, free = [], []
+        return [], 0, False
+    points = []
     for sol in solutions:
         point = tuple(sp.nsimplify(sol.get(r, r)) for r in coords)
-        if not all(x.is_number for x in point):
-            free.append(sol)
-        elif all(x.is_real for x in point) and point not in points:
+        if all(x.is_number and x.is_real for x in point) and point not in points:
             points.append(point)
-    return points, free, True
+    return points, 0, True
 
 
-def _free_solution(sol: dict, coords) -> str:
-    """'r1 = 0 with r2 free' for sympy's {r1: 0} in (r1, r2)."""
-    free = [r for r in coords if r not in sol]
-    return (", ".join(f"{r} = {v}" for r, v in sol.items())
-            + (f" with {', '.join(map(str, free))} free" if free else ""))
+def _complex_dimension(basis, coords) -> int:
+    """The Krull dimension of the ideal: the largest set of variables that contains the
+    variables of no leading monomial (of a Groebner basis in a degree order)."""
+    leads = [frozenset(x for x, k in zip(coords, sp.Poly(g, *coords).monoms(order="grevlex")[0])
+                       if k) for g in basis.exprs]
+    for size in range(len(coords), 0, -1):
+        if any(not any(lead <= set(chosen) for lead in leads)
+               for chosen in itertools.combinations(coords, size)):
+            return size
+    return 0
 
 
 def _sorted(points) -> list:

@@ -17,6 +17,7 @@ from lie_reduce.reduction._exact import generic_value, group_symbols
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.parameters import parameter_atoms, plain_atoms
 from lie_reduce.reduction.dynamics import ReducedSystem
+from lie_reduce.reduction.fractions import NOT_RATIONAL, rational_field
 from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.subgroup import Subgroup
 
@@ -197,8 +198,9 @@ def reconstruction(group, subgroup: Subgroup, base: BaseSpace, section: Section,
                    reduced: ReducedSystem, drift, inputs: dict) -> Reconstruction:
     """The fiber equation (5.4): Ad_s(xi - s^-1 Ts . dr/dt), split by input, on H's basis.
 
-    Computed with the parameters' functions as plain symbols (sympy is far faster on them)
-    and each coefficient simplified on B once. The residual (the part of the twist outside
+    Computed with the parameters' functions as plain symbols, as rational functions in
+    sympy's sparse field (ten times faster than cancelling Expr), and each coefficient
+    simplified on B once. The residual (the part of the twist outside
     the algebra of H, zero in theory) is checked at points pi(g) of random g, in floats: the
     exact test on these rational functions costs more than the rest of the reduction.
     """
@@ -211,25 +213,69 @@ def reconstruction(group, subgroup: Subgroup, base: BaseSpace, section: Section,
     Ad = sp.Matrix(group.adjoint(s))
     to_plain = {atom: symbol for symbol, atom in back.items()}
     H = sp.Matrix.hstack(*subgroup.basis).xreplace(to_plain)
+    twists = [sp.Matrix(drift).xreplace(to_plain)] + [sp.Matrix(t).xreplace(to_plain)
+                                                       for t in inputs.values()]
+    fields = [[sp.sympify(f).xreplace(to_plain) for f in field]
+              for field in [reduced.drift] + [reduced.inputs[name] for name in inputs]]
     # the coefficients need only (H^T H)^-1 H^T Ad_s, and the body twists of the section's
-    # partial derivatives: both once, cancelled, before any field is multiplied in
-    to_basis = ((H.T * H).inv() * H.T * Ad).applyfunc(sp.cancel)
-    partials = [sp.Matrix(group.vee(s_inv * sp.diff(s, r))).applyfunc(sp.cancel)
-                for r in base.coordinates]
-    residuals = []
+    # partial derivatives: both once, before any field is multiplied in
+    projector = (H.T * H).inv() * H.T
+    body = [s_inv * sp.diff(s, r) for r in base.coordinates]
+    try:
+        coefficients, residuals = _fiber_fractions(group, projector, Ad, H, body, twists,
+                                                   fields)
+    except NOT_RATIONAL:         # a sine of a coordinate: the same in Expr form, slower
+        coefficients, residuals = _fiber_exprs(group, projector, Ad, H, body, twists, fields)
+    coefficients = [tuple(base.simplify(c.xreplace(back)) for c in cs) for cs in coefficients]
+    residuals = [[x.xreplace(back) for x in res] for res in residuals]
+    return Reconstruction(coefficients[0], dict(zip(inputs, coefficients[1:])),
+                          _residual_free(residuals, group, base))
 
-    def fiber(twist, field):
-        twist = sp.Matrix(twist).xreplace(to_plain)
-        field = [sp.sympify(f).xreplace(to_plain) for f in field]
+
+def _fiber_fractions(group, projector, Ad, H, body, twists, fields):
+    """The coefficients c = (H^T H)^-1 H^T Ad_s (xi - sum_j s^-1 ds/dr_j f_j) of each twist
+    xi with its reduced field f, and the residuals Ad_s(...) - H c, as Expr; computed in
+    the field of rational functions (raises NOT_RATIONAL where that does not apply)."""
+    K = rational_field(list(projector) + list(Ad) + list(H)
+                       + [x for b in body for x in b] + [x for t in twists for x in t]
+                       + [f for field in fields for f in field])
+    to_basis = _product(_fractions(K, projector), _fractions(K, Ad))
+    Ad_K, H_K = _fractions(K, Ad), _fractions(K, H)
+    partials = [[K.from_expr(x) for x in group.vee(b)] for b in body]
+    coefficients, residuals = [], []
+    for twist, field in zip(twists, fields):
+        f = [K.from_expr(x) for x in field]
+        relative = [K.from_expr(x) - sum((P[i] * fj for P, fj in zip(partials, f)), K.zero)
+                    for i, x in enumerate(twist)]
+        coeffs = [sum((a * b for a, b in zip(row, relative)), K.zero) for row in to_basis]
+        moved = [sum((a * b for a, b in zip(row, relative)), K.zero) for row in Ad_K]
+        along = [sum((a * b for a, b in zip(row, coeffs)), K.zero) for row in H_K]
+        coefficients.append([c.as_expr() for c in coeffs])
+        residuals.append([(m - a).as_expr() for m, a in zip(moved, along)])
+    return coefficients, residuals
+
+
+def _fractions(K, M) -> list:
+    return [[K.from_expr(x) for x in M.row(i)] for i in range(M.rows)]
+
+
+def _product(A: list, B: list) -> list:
+    return [[sum((a * B[k][j] for k, a in enumerate(row)), A[0][0].field.zero)
+             for j in range(len(B[0]))] for row in A]
+
+
+def _fiber_exprs(group, projector, Ad, H, body, twists, fields):
+    """:func:`_fiber_fractions` on Expr, cancelled step by step (any expressions)."""
+    to_basis = (projector * Ad).applyfunc(sp.cancel)
+    partials = [sp.Matrix(group.vee(b)).applyfunc(sp.cancel) for b in body]
+    coefficients, residuals = [], []
+    for twist, field in zip(twists, fields):
         relative = twist - sum((P * f for P, f in zip(partials, field)),
                                sp.zeros(group.tangent_dim, 1))
         coeffs = (to_basis * relative).applyfunc(sp.cancel)
-        residuals.append((Ad * relative - H * coeffs).xreplace(back))
-        return tuple(base.simplify(c.xreplace(back)) for c in coeffs)
-
-    d = fiber(drift, reduced.drift)
-    ins = {name: fiber(t, reduced.inputs[name]) for name, t in inputs.items()}
-    return Reconstruction(d, ins, _residual_free(residuals, group, base))
+        coefficients.append(list(coeffs))
+        residuals.append(list(Ad * relative - H * coeffs))
+    return coefficients, residuals
 
 
 def _residual_free(residuals, group, base, samples: int = 6, seed: int = 5) -> bool:
