@@ -174,8 +174,9 @@ def _is_opaque(x) -> bool:
     return isinstance(x, sp.Function)
 
 
-def _domain_matrix(matrix):
-    """``(DomainMatrix over a field, back-substitution)`` for exact elimination.
+def _domain_matrix(matrix, field: bool = True):
+    """``(DomainMatrix over a field, back-substitution)`` for exact elimination (over the
+    ring of its entries when not ``field``, for fraction-free elimination).
 
     Opaque parameter expressions such as ``sqrt(rho**2 - 1/kappa**2)`` are replaced by fresh
     symbols, so the matrix lives in a rational function field, where sympy's fraction-free
@@ -195,7 +196,7 @@ def _domain_matrix(matrix):
     replace = {x: sp.Dummy(f"a{i}") for i, x in enumerate(sorted(opaque, key=sp.default_sort_key))}
     dm = DomainMatrix.from_Matrix(matrix.xreplace(replace) if replace else matrix)
     back = {v: k for k, v in replace.items()}
-    return dm.to_field(), back
+    return (dm.to_field() if field else dm), back
 
 
 def _back(matrix, back):
@@ -232,6 +233,19 @@ def generic_value(x) -> sp.Rational:
     return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
 
 
+def _generic_residues(matrix: sp.Matrix):
+    """The matrix with its parameters and opaque functions of them at generic values,
+    modulo a prime (a flint ``nmod_mat``); None when those values do not give rationals."""
+    import flint
+    atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
+             if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
+    generic = matrix.xreplace({x: generic_value(x) for x in atoms})
+    if not all(x.is_Rational for x in generic):
+        return None
+    entries = [int(x.p) % _PRIME * pow(int(x.q), -1, _PRIME) % _PRIME for x in generic]
+    return flint.nmod_mat(matrix.rows, matrix.cols, entries, _PRIME)
+
+
 def _nullspace_by_structure(matrix: sp.Matrix):
     """The null space of a matrix with parameters, from the structure of a generic one.
 
@@ -242,14 +256,10 @@ def _nullspace_by_structure(matrix: sp.Matrix):
     values do not give rationals, or a special case makes an exact solve fail; the caller
     then eliminates over the parameters' field.
     """
-    import flint
-    atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
-             if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
-    generic = matrix.xreplace({x: generic_value(x) for x in atoms})
-    if not all(x.is_Rational for x in generic):
+    generic = _generic_residues(matrix)
+    if generic is None:
         return None
-    entries = [int(x.p) % _PRIME * pow(int(x.q), -1, _PRIME) % _PRIME for x in generic]
-    rref, rank = flint.nmod_mat(matrix.rows, matrix.cols, entries, _PRIME).rref()
+    rref, rank = generic.rref()
     pivots = []
     for i in range(rank):
         pivots.append(next(j for j in range(matrix.cols) if int(rref[i, j]) != 0))
@@ -326,16 +336,143 @@ def normalise_vector(v) -> sp.Matrix:
 
 
 def solve_linear(matrix: sp.Matrix, rhs: sp.Matrix):
-    """A particular exact solution x of ``matrix x = rhs`` (free variables zero), or None."""
-    dm, back = _domain_matrix(sp.Matrix.hstack(matrix, rhs))
-    rref, pivots = dm.rref()
-    rref = _back(rref.to_Matrix(), back)
-    if matrix.cols in pivots:
-        return None  # inconsistent
-    x = sp.zeros(matrix.cols, 1)
-    for row, col in enumerate(pivots):
-        x[col] = sp.cancel(rref[row, matrix.cols])
+    """A particular exact solution x of ``matrix x = rhs`` (free variables zero), or None.
+
+    Parameters
+    ----------
+    matrix : sympy Matrix
+        Entries rational or rational in parameters (and opaque functions of them).
+    rhs : sympy Matrix
+        One column, of any expressions in the parameters.
+
+    Returns
+    -------
+    sympy Matrix or None
+        The solution with the free variables zero, or None when the system is inconsistent.
+
+    Notes
+    -----
+    The right-hand side is split as ``rhs = C m`` over the monomials m of the symbols that
+    the matrix does not have (a radius rho, sqrt(rho**2 - 1/kappa**2)), so elimination runs
+    over the smallest field, with one right-hand side per monomial: over QQ alone for a
+    sampled fit with symbolic parameters (milliseconds against seconds). A matrix with
+    parameters is solved on rows that are independent at generic values of them, and the
+    other rows are then checked exactly.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol("a")
+    >>> solve_linear(sp.Matrix([[1, 1], [1, -1], [2, 0]]), sp.Matrix([a + 1, a - 1, 2 * a])).T
+    Matrix([[a, 1]])
+    """
+    matrix, rhs = sp.Matrix(matrix), sp.Matrix(rhs)
+    C, monos = _split_by_monomials(rhs, matrix)
+    x = _solve_split(matrix, C, monos)
+    if x is None and not all(_independent_monomial(m) for m in monos):
+        # monomials of functions of parameters can be dependent (sin(a)**2, cos(a)**2, 1):
+        # an inconsistent split is then no proof, the whole right-hand side decides
+        x = _solve_split(matrix, rhs, [sp.Integer(1)])
     return x
+
+
+def _independent_monomial(m) -> bool:
+    """A monomial of parameters and of square roots of rationals: such monomials (sympy keeps
+    the radicands square-free) are linearly independent over the rationals."""
+    return all(x.is_Symbol or x.is_Rational or (x.is_Pow and x.exp == sp.Rational(1, 2)
+                                                  and x.base.is_Rational)
+               or (x.is_Pow and x.base.is_Symbol and x.exp.is_Integer)
+               for x in sp.Mul.make_args(m))
+
+
+def _solve_split(matrix: sp.Matrix, C: sp.Matrix, monos: list):
+    """The solution of ``matrix x = C m`` (see :func:`solve_linear`), or None."""
+    n, k = matrix.cols, C.cols
+    dm, back = _domain_matrix(sp.Matrix.hstack(matrix, C), field=False)
+    rows = list(range(matrix.rows))
+    if matrix.rows > n and dm.domain not in (QQ, sp.ZZ):
+        rows = _generic_rows(sp.Matrix.hstack(matrix, C)) or rows
+    X = _solve_columns(dm.extract(rows, list(range(n + k))), n)
+    if X is None:
+        return None
+    rest = [i for i in range(matrix.rows) if i not in set(rows)]
+    if rest:
+        # the other rows exactly: generic values chose the rows, a special case could differ
+        others = dm.extract(rest, list(range(n + k))).convert_to(X.domain)
+        if not (others[:, :n] * X - others[:, n:]).is_zero_matrix:
+            return None
+    x = _back(X.to_Matrix(), back) * sp.Matrix(monos)
+    return x.applyfunc(sp.expand)
+
+
+def _split_by_monomials(rhs: sp.Matrix, matrix: sp.Matrix) -> tuple:
+    """``(C, m)`` with ``rhs = C m``: m the distinct monomials (any powers, as products) of
+    the symbols and opaque functions that ``matrix`` does not contain, C free of them."""
+    inside = matrix.free_symbols | {x for e in matrix for x in sp.preorder_traversal(e)
+                                    if _is_opaque(x)}
+    # radicals of numbers too (sqrt(898) from a norm at a sample point): each is a column
+    # over QQ instead of a generator of the field the elimination runs in
+    opaque = sorted({x for e in rhs for x in sp.preorder_traversal(e)
+                     if _is_opaque(x) and x not in inside}, key=sp.default_sort_key)
+    replace = {x: sp.Dummy(f"a{i}") for i, x in enumerate(opaque)}
+    entries = [e.xreplace(replace) for e in rhs]
+    gens = sorted(set().union(set(), *(e.free_symbols for e in entries)) - inside,
+                  key=sp.default_sort_key)
+    if not gens:
+        return rhs, [sp.Integer(1)]
+    entries = [sp.expand(e) for e in entries]
+    terms: list = []
+    for e in entries:
+        collected: dict = {}
+        for term in sp.Add.make_args(e):
+            coeff, mono = term.as_independent(*gens, as_Add=False)
+            collected[mono] = collected.get(mono, 0) + coeff
+        terms.append(collected)
+    monos = sorted(set().union(*terms), key=sp.default_sort_key)
+    back = {v: k for k, v in replace.items()}
+    C = sp.Matrix(len(entries), len(monos),
+                  lambda i, k: terms[i].get(monos[k], sp.Integer(0)))
+    return C, [sp.sympify(m).xreplace(back) for m in monos]
+
+
+def _generic_rows(matrix: sp.Matrix):
+    """Indices of rows independent at generic values of the parameters (None when those
+    values do not give rationals): elimination over the parameters' field costs more with
+    every extra row (8 s for a 22 x 6 fit with a centre, a fraction of that on its 6 rows)."""
+    generic = _generic_residues(matrix.T)
+    if generic is None:
+        return None
+    rref, rank = generic.rref()
+    return [next(j for j in range(generic.ncols()) if int(rref[i, j]) != 0)
+            for i in range(rank)]
+
+
+def _solve_columns(augmented, n: int):
+    """X (a DomainMatrix over the field of the entries) with ``A X = C`` for the
+    DomainMatrix ``[A | C]`` whose first ``n`` columns are A, free variables zero; None when
+    a column is inconsistent.
+
+    Fraction-free (``rref_den``): with parameters in the entries, Gauss-Jordan over their
+    field cancels a gcd at every step (six times slower on a 6 x 6 fit with a centre);
+    here the right-hand sides are divided by the common denominator once, at the end.
+    """
+    ring = augmented.domain
+    K = ring.get_field()
+    if ring in (QQ, sp.ZZ):     # rationals alone: python-flint's Gauss-Jordan is fastest
+        augmented, ring = augmented.convert_to(QQ), QQ
+        rref, pivots = augmented.rref()
+        den = QQ.one
+    else:
+        rref, den, pivots = augmented.rref_den()
+        den = K.convert_from(den, ring)
+    if any(col >= n for col in pivots):
+        return None  # inconsistent for some monomial, hence for the parameters
+    k = augmented.shape[1] - n
+    entries = [[K.zero] * k for _ in range(n)]
+    for row, col in enumerate(pivots):
+        for j in range(k):
+            entries[col][j] = K.convert_from(rref.rep.getitem(row, n + j), ring) / den
+    return DomainMatrix(entries, (n, k), K)
 
 
 def monomials(variables, degree: int, include_constant: bool = True) -> list:
