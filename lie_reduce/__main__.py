@@ -1,7 +1,11 @@
 """The ``lie-reduce`` command line: a thin layer that chains public stages and writes files.
 
-Every sub-command calls the public function of the same name in :mod:`lie_reduce`. Errors the
-tool raises on purpose become one line on stderr and exit code 2; only here, at the boundary.
+Every sub-command calls the public function of the same name in :mod:`lie_reduce` (``codegen``
+and ``simulate``: in :mod:`lie_reduce.codegen` and :mod:`lie_reduce.studies`). Errors the tool
+raises on purpose become one line on stderr and exit code 2; only here, at the boundary.
+
+Layer: the top, with the facade it calls the stages through (so a test can replace one): it may
+import every layer; nothing in the package imports it.
 
 >>> from lie_reduce.__main__ import main
 >>> main(["check", "derivations/cart_line.yaml"])  # doctest: +SKIP
@@ -17,7 +21,9 @@ import traceback
 from pathlib import Path
 
 import lie_reduce
+from lie_reduce.design.render import design_text
 from lie_reduce.errors import LieReduceError, OutputError
+from lie_reduce.reduction.render import to_latex, to_text
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 70
 
@@ -128,7 +134,6 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_reduce(args) -> int:
-    from lie_reduce.reduction.render import to_latex, to_text
     reduction = lie_reduce.reduce(args.spec)
     if args.json:
         text = json.dumps(reduction.to_json(), indent=2)
@@ -156,7 +161,6 @@ def _emit(text: str, path: str | None) -> None:
 
 
 def _cmd_design(args) -> int:
-    from lie_reduce.design.render import design_text
     result = lie_reduce.design(args.spec)
     _emit(json.dumps(result.to_json(), indent=2) if args.json else design_text(result),
           args.output)
@@ -164,7 +168,7 @@ def _cmd_design(args) -> int:
 
 
 def _cmd_codegen(args) -> int:
-    from lie_reduce.codegen import codegen
+    from lie_reduce.codegen import codegen     # heavy: loaded for this command only
     options = {"observer": args.observer} if args.observer else {}
     result = codegen(args.spec, args.output, **options)
     if args.json:
@@ -191,7 +195,7 @@ def _progress_bar(stream=sys.stderr, unit="runs"):
 
 
 def _cmd_simulate(args) -> int:
-    from lie_reduce.simulation import simulate
+    from lie_reduce.studies import simulate    # heavy: loaded for this command only
     if args.runs is not None and args.runs < 1:
         raise LieReduceUsage("--runs must be at least 1")
     result = simulate(args.spec, study=args.study, runs=args.runs, seed=args.seed,

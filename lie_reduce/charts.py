@@ -20,6 +20,7 @@ from typing import Callable
 import sympy as sp
 
 from lie_reduce.errors import SpecError
+from lie_reduce.trig import only_through_trig
 
 
 def _rx(a):
@@ -70,6 +71,12 @@ class Chart:
     def element(self) -> sp.Matrix:
         """The group element g(q) as a homogeneous (or rotation) matrix in the coordinates."""
         return self.build(*self.symbols())
+
+    def angular(self) -> tuple:
+        """Per coordinate, True when g(q) sees it only through its sine and cosine (an angle,
+        wrapped to (-pi, pi] in errors and immersed as (cos, sin) by the fiber observer)."""
+        g = self.element()
+        return tuple(all(only_through_trig(e, a) for e in g) for a in self.symbols())
 
 
 def _zyx_se3(x, y, z, alpha, beta, gamma):

@@ -13,7 +13,7 @@ __all__ = ["pyplot"]
 
 def pyplot():
     """``matplotlib.pyplot`` on the Agg backend."""
-    import matplotlib
+    import matplotlib     # heavy: loaded by the first figure, not at import
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt

@@ -110,7 +110,16 @@ class TaskSpec:
 
     def environment(self) -> dict:
         """Values of every name a group expression may use, in sympy."""
-        return {**_group_environment(self.group)[0], **self.parameter_symbols()}
+        return {**group_environment(self.group)[0], **self.parameter_symbols()}
+
+    def gain_and_values(self) -> tuple:
+        """The gain symbol ``k`` and exact values of all parameters, ``k`` = 1 when the spec
+        gives no parameter ``k`` (the reduce controller's gain, and the laws built on it)."""
+        values = self.parameter_values(exact=True)
+        gain = sp.Symbol("k", real=True)
+        if "k" not in self.parameters:
+            values[gain] = sp.Integer(1)
+        return gain, values
 
     def task_sympy(self) -> sp.Expr:
         """The task functional phi(R, p) over the group symbols R11.. p1.. and parameters."""
@@ -160,9 +169,23 @@ def parse_spec(text: str, *, file: str = "<string>") -> TaskSpec:
     return _Reader(doc, file).read()
 
 
-# ----------------------------------------------------------------------------- reading
-def _group_environment(group) -> tuple:
-    """(sympy values, shapes) of R, p, e1.. for ``group``."""
+def constant(spec: TaskSpec, value, where: str) -> float:
+    """A number or constant expression of ``spec``'s parameters (a block's field, e.g.
+    ``2/kappa``) as a float; SpecError naming the field ``where`` otherwise."""
+    shapes = {name: () for name in spec.parameters}
+    try:
+        e = parse_expression(value, shapes, field=where)
+        return float(e.to_sympy(spec.parameter_symbols()).xreplace(
+            spec.parameter_values(exact=True)))
+    except SpecError as exc:
+        raise exc.located(file=spec.file) from None
+    except TypeError:
+        raise SpecError(f"{value!r} is not a number", file=spec.file, field=where) from None
+
+
+def group_environment(group) -> tuple:
+    """(sympy values, shapes) of R, p, e1.. for ``group``: the names a spec expression in the
+    group element may use (the task, the output, a block's measurement)."""
     g, _symbols = group.symbolic_element("sympy")
     n = group.space_dim
     g = sp.ImmutableMatrix(g)
@@ -175,6 +198,7 @@ def _group_environment(group) -> tuple:
     return values, shapes
 
 
+# ----------------------------------------------------------------------------- reading
 class _Reader:
     """Reads one located YAML document into a TaskSpec, field by field."""
 
@@ -215,7 +239,7 @@ class _Reader:
             drift = self.read_twist(system["drift"], group, parameters, "system", "drift")
         inputs = ({} if derived else
                   self.read_inputs(system.get("inputs"), group, parameters, chart))
-        _values, group_shapes = _group_environment(group)
+        _values, group_shapes = group_environment(group)
         shapes = {**group_shapes, **{p: () for p in parameters}}
         task = self.read_expression(data["task"], shapes, "task")
         if task.shape != ():

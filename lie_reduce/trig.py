@@ -13,6 +13,13 @@ import sympy as sp
 from lie_reduce.errors import SpecError
 
 
+def only_through_trig(expr, a) -> bool:
+    """True when ``a`` appears in ``expr`` only inside sin(a) and cos(a) (an angle of it)."""
+    s, c = sp.Dummy(), sp.Dummy()
+    e = sp.expand_trig(sp.sympify(expr)).xreplace({sp.sin(a): s, sp.cos(a): c})
+    return a not in e.free_symbols
+
+
 # Rational points on the unit circle (S, C) and plain values, tried in turn when an expression
 # that provably does not depend on a coordinate still mentions it and the coordinate must go.
 _CIRCLE_POINTS = ((0, 1), (1, 0), (sp.Rational(3, 5), sp.Rational(4, 5)),

@@ -27,7 +27,6 @@ from lie_reduce.check import as_spec
 from lie_reduce.codegen import CodegenError, codegen, has_design
 from lie_reduce.codegen.loader import load
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction import _gain_and_values
 
 GOLDEN = Path(__file__).resolve().parent / "golden" / "reduce"
 SPECS = ("cart_line", "cart_circle", "needle_plane_parallel", "needle_sphere")
@@ -64,7 +63,7 @@ class Numeric:
         self.group = spec.group
         _g, symbols = spec.group.symbolic_element("sympy")
         meas = list(symbols.values())
-        _gain, values = _gain_and_values(spec)
+        _gain, values = spec.gain_and_values()
         self.pi = numeric_function(list(red.base.projection), meas, values)
         drift, inputs = spec.effective_system()
         self.names = list(inputs)

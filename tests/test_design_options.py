@@ -143,7 +143,7 @@ def test_ekf_estimate_names_a_parameter():
 
 
 def test_a_study_runs_its_variant_design():
-    from lie_reduce.simulation import simulate
+    from lie_reduce.studies import simulate
     r = simulate(SPEC, "grid_thesis_observer", runs=4, backend="python").to_json()
     assert r["observer"] == "luenberger" and r["runs"] == 4
     assert simulate(SPEC, "grid", runs=4, backend="python").to_json()["observer"] == "ekf"

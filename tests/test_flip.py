@@ -43,7 +43,7 @@ def compiled(observer, tmp_path_factory):
 
 
 def _chart_pose(observer, q):
-    return pose_matrix(np.asarray(observer._chart_pose_np(*q), dtype=float).ravel())
+    return pose_matrix(np.asarray(observer.chart_pose_np(*q), dtype=float).ravel())
 
 
 def test_coordinate_map_is_the_flip_on_fresh_random_points(observer, flip):

@@ -12,7 +12,7 @@ import lie_reduce
 from lie_reduce.__main__ import main
 from lie_reduce.errors import SpecError
 from lie_reduce.planning import read_scenario
-from lie_reduce.simulation.integrated import run_integrated, run_open_loop
+from lie_reduce.studies.integrated import run_integrated, run_open_loop
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "derivations" / "needle_obstacles.yaml"

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from lie_reduce.kbvs.experiment import Servo
-from lie_reduce.kbvs.plots import extreme_trials
+from lie_reduce.studies.kbvs_figures import extreme_trials
 from lie_reduce.plotting import pyplot
-from lie_reduce.kbvs.runner import run
-from lie_reduce.kbvs.studies import run_sweep
+from lie_reduce.studies.kbvs import run
+from lie_reduce.studies.kbvs_grids import run_sweep
 from lie_reduce.spec import load_spec
 from test_kbvs_servo import SMALL   # the small scene of the servo tests
 

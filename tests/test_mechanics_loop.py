@@ -21,7 +21,7 @@ from lie_reduce.codegen import codegen
 from lie_reduce.codegen.loader import load
 from lie_reduce.mechanics.plant import ConstrainedPlant
 from lie_reduce.mechanics.reference import TorqueLaw
-from lie_reduce.mechanics.study import MONOTONE_TOL, run
+from lie_reduce.studies.mechanics_random import MONOTONE_TOL, run
 
 SPEC = "derivations/diffdrive_circle.yaml"
 TOLERANCE = 1e-12

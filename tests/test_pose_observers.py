@@ -17,7 +17,7 @@ from lie_reduce.observers.deadbeat import (DegenerateSamples, cumulative, displa
                                            estimate_initial_rotation, geodesic_angle,
                                            project_to_rotations, rotations_along,
                                            thesis_error_4_5, translations)
-from lie_reduce.observers.deadbeat_study import random_rotations, run_deadbeat
+from lie_reduce.studies.deadbeat import random_rotations, run_deadbeat
 from lie_reduce.observers.system import SampledSystem, counter_uniform
 from lie_reduce.simulation import rng
 

@@ -12,7 +12,7 @@ import sympy as sp
 import lie_reduce
 from c_helpers import assert_compiles_strictly
 from lie_reduce.errors import SpecError
-from lie_reduce.observers import asymptotic_study as study
+from lie_reduce.studies import asymptotic as study
 from lie_reduce.observers.coupled import coupled_observer
 from lie_reduce.observers.immersion import ImmersionError, derive_immersion
 from lie_reduce.observers.options import read_observer_options
@@ -49,7 +49,7 @@ def test_immersion_rates_match_the_exact_motion(obs, spec):
     for _ in range(5):
         q0 = gen.uniform(-1, 1, 6) * [3, 20, 20, 3, 0.6, 2]
         u = gen.uniform(-0.3, 0.3)
-        g0 = obs._chart_pose_np(*q0)
+        g0 = obs.chart_pose_np(*q0)
         G = np.eye(4)
         G[:3, :3], G[:3, 3] = g0[:9].reshape(3, 3), g0[9:]
         ends = []
@@ -126,12 +126,12 @@ def test_generated_observer_controller_matches_python_in_the_loop(obs, spec, tmp
 
     def measure(q):
         return np.asarray(meas(*q), dtype=float)
-    g0 = obs._chart_pose_np(*start)
+    g0 = obs.chart_pose_np(*start)
     _t, poses_c, u_c, _, fc = study.closed_loop(c, system, chart, g0, start, offset, length,
                                                 noise, 4, 0, measure)
     _t, _x, u_p, est_p, fp = study.closed_loop(obs, system, chart, g0, start, offset, length,
                                                noise, 4, 0, measure, obs.coordinates)
-    poses_p = np.array([obs._chart_pose_np(*q) for q in est_p])
+    poses_p = np.array([obs.chart_pose_np(*q) for q in est_p])
     assert fc == fp == 0
     assert np.max(np.abs(u_c - u_p)) < 1e-12
     assert np.max(np.abs(poses_c - poses_p)) < 1e-12 * max(1.0, np.abs(poses_p).max())

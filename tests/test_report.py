@@ -181,7 +181,7 @@ def _fresh_docs(path: Path, runs=None, studies=(), regions=True) -> dict:
     import tempfile
 
     from lie_reduce.codegen import codegen, has_design
-    from lie_reduce.simulation import simulate
+    from lie_reduce.studies import simulate
     spec = lie_reduce.load_spec(path)
     docs = {"reduce": lie_reduce.reduce(spec).to_json(), "design": None, "studies": {}}
     if has_design(spec):
@@ -294,7 +294,7 @@ def fake_run(spec, name, entry, *, runs, seed, progress, save):
 
 
 def test_a_new_study_kind_appears_without_report_code(tmp_path, monkeypatch):
-    from lie_reduce.simulation import registry
+    from lie_reduce.studies import registry
     monkeypatch.setitem(registry.STUDY_KINDS, "fake_kind", "test_report:fake_run")
     spec = tmp_path / "cart_fake.yaml"
     spec.write_text(CART.read_text().replace("name: cart_circle", "name: cart_fake")

@@ -6,17 +6,18 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from lie_reduce.groups import SE3
-from lie_reduce.simulation import get_study, load_design, simulate
+from lie_reduce.design import cached
+from lie_reduce.studies import get_study, simulate
 from lie_reduce.simulation import native, plant, reference, rng
 from lie_reduce.simulation.hardware import Hardware
-from lie_reduce.simulation.studies import expand
+from lie_reduce.studies.campaign_studies import expand
 
 KAPPA = 1 / 122
 
 
 @functools.cache
 def planar():
-    return load_design("derivations/needle_planar.yaml")
+    return cached("derivations/needle_planar.yaml")
 
 
 @functools.cache

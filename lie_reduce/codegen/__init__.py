@@ -21,15 +21,28 @@ spec's inputs, ``N_STATE`` 1 unused double); a spec with neither raises
 :class:`~lie_reduce.codegen.pose.CodegenError` (a :class:`~lie_reduce.errors.SpecError`).
 
 :mod:`lie_reduce.codegen.loader` compiles the result and calls it through ctypes.
+
+Layer: above the algorithm packages (it generates their controllers: the coupled observer
+and bevel flip of observers, design's controller, the mechanical torque law through
+:mod:`~lie_reduce.codegen.torque`), below simulation. It may import the algorithm packages
+(observers, planning, kbvs), design, mechanics, reduction, spec, check and the base modules;
+it never imports simulation, studies, report or the ``lie_reduce`` facade.
 """
 from __future__ import annotations
 
 from dataclasses import replace
 
+from lie_reduce.check import as_spec
 from lie_reduce.codegen.config import CFLAGS, OBSERVERS, CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import (CasadiController, ControllerFunctions,
                                           controller_functions)
-from lie_reduce.codegen.pose import CodegenError, PoseFunctions, pose_functions
+from lie_reduce.codegen.observer import codegen_observer
+from lie_reduce.codegen.pose import CodegenError, PoseFunctions, pose_docs, pose_functions
+from lie_reduce.codegen.templates import HEADER_POSE, SOURCE_POSE
+from lie_reduce.codegen.torque import TEMPLATES, torque_docs, torque_functions
+from lie_reduce.codegen.writer import write
+from lie_reduce.design import design as derive_design
+from lie_reduce.mechanics import reduce
 
 __all__ = ["codegen", "CodegenConfig", "CodegenResult", "ControllerFunctions",
            "controller_functions", "CasadiController", "CFLAGS", "OBSERVERS",
@@ -57,36 +70,28 @@ def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
     reduction : an already computed :class:`~lie_reduce.reduction.Reduction` of a spec
         without a design (the reduce path)
     """
-    from lie_reduce.codegen.writer import write
     config = replace(config or CodegenConfig(), **options)
     if design is None:
-        import lie_reduce
         if reduction is None:
-            from lie_reduce.check import as_spec
             spec = as_spec(spec)
             if not has_design(spec):
-                reduction = lie_reduce.reduce(spec)
+                reduction = reduce(spec)
             elif "observer" in spec.blocks:
-                from lie_reduce.codegen.observer import codegen_observer
                 return codegen_observer(spec, out_dir, config)
         if reduction is not None:
             return _codegen_reduce(reduction, out_dir, config)
-        design = lie_reduce.design(spec, regions=False)
+        design = derive_design(spec, regions=False)
     functions = controller_functions(design, config.observer, config.name)
     return write(design, functions, out_dir, config)
 
 
 def _codegen_reduce(reduction, out_dir, config: CodegenConfig) -> CodegenResult:
-    from lie_reduce.codegen.pose import pose_docs
-    from lie_reduce.codegen.templates import HEADER_POSE, SOURCE_POSE
-    from lie_reduce.codegen.writer import write
     if config.observer is not None:
         raise CodegenError(f"observer {config.observer!r} applies to a design only: this spec "
                            f"has no 'output:' with 'design:', its controller is reduce's static "
                            f"feedback of the full pose; drop the observer option",
                            file=reduction.spec.file, field="design")
     if reduction.shape is not None:       # a mechanical system: the backstepping torques
-        from lie_reduce.mechanics.codegen import TEMPLATES, torque_docs, torque_functions
         functions = torque_functions(reduction, config.name)
         return write(None, functions, out_dir, config, docs=torque_docs(functions, config),
                      templates=TEMPLATES)

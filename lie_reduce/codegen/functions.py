@@ -3,9 +3,9 @@
 One sample of :class:`~lie_reduce.design.reference.ReferenceController` (observer update,
 estimator saturation, input transform, input clip) is built as ONE CasADi ``Function``
 ``step(state, y) -> (state_next, u)`` from the same pieces the reference uses: its gains,
-covariances and EKF model (``ExtendedKalmanFilter._predict`` / ``_observe``, the Joseph
-update of :func:`~lie_reduce.design.observers._joseph` with only the upper triangles of the
-symmetric products computed), and the sympy expressions of the
+covariances and EKF model (``ExtendedKalmanFilter.predict_function`` /
+``observe_function``, the Joseph update of :func:`~lie_reduce.design.observers._joseph` with
+only the upper triangles of the symmetric products computed), and the sympy expressions of the
 feedback linearisation through :func:`lie_reduce.bridge.casadi_function`. The generated C
 calls this function; :class:`CasadiController` calls it from Python.
 
@@ -161,9 +161,9 @@ def controller_functions(design, observer: str | None = None, name: str | None =
         for idx, (i, j) in enumerate(tri):
             P[i, j] = state[n + idx]
             P[j, i] = state[n + idx]
-        qp, A = ekf._predict(q, u_held)
+        qp, A = ekf.predict_function(q, u_held)
         Pp = _congruence(A, P) + casadi.DM(ekf.Q)
-        yp, H = ekf._observe(qp)
+        yp, H = ekf.observe_function(qp)
         qn, Pn = _joseph_symmetric(qp, Pp, y - yp, H, casadi.DM(ekf.R))
         th = qn[len(fl.state):]
         s = saturate(s_of_q(qn), th)

@@ -53,6 +53,9 @@ class CompiledController:
     def __init__(self, library: Path, result: CodegenResult):
         self.library = Path(library)
         self.result = result
+        # a TemporaryDirectory holding the library, if it is this object's own: removed when
+        # the object goes (set by whoever compiled it there)
+        self.workdir = None
         self.n_meas, self.n_state, self.n_input = result.n_meas, result.n_state, result.n_input
         self._lib = ctypes.CDLL(str(self.library))
         dbl = ctypes.POINTER(ctypes.c_double)

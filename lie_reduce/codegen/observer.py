@@ -37,6 +37,13 @@ import numpy as np
 from lie_reduce.codegen.config import CFLAGS, CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import controller_functions
 from lie_reduce.codegen.loader import CompiledController, compile_shared
+from lie_reduce.codegen.templates import (FLIP_DECLARATION, FLIP_DEFINITION, HEADER_OBSERVER,
+                                          SOURCE_OBSERVER)
+from lie_reduce.codegen.writer import _docs as planar_docs
+from lie_reduce.codegen.writer import write
+from lie_reduce.design.cache import per_file
+from lie_reduce.observers.coupled import CoupledObserver, coupled_observer
+from lie_reduce.observers.flip import flip_state_function, read_flip
 
 __all__ = ["ObserverFunctions", "observer_functions", "codegen_observer", "load_observer",
            "compiled_observer", "CompiledObserver", "memory_to_state"]
@@ -126,7 +133,6 @@ def observer_functions(obs, name: str | None = None) -> ObserverFunctions:
                    + [f"r_used[{s}]" for s in obs.state_symbols])
     functions = ObserverFunctions(name, f"coupled_{planar.observer}", init, step, estimate,
                                   n_meas, n_state, 1, layout, planar, obs)
-    from lie_reduce.observers.flip import flip_state_function, read_flip
     flip = read_flip(obs.spec, obs)
     if flip is not None:
         functions = replace(functions, flip=flip_state_function(functions, flip,
@@ -136,7 +142,6 @@ def observer_functions(obs, name: str | None = None) -> ObserverFunctions:
 
 
 def _docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
-    from lie_reduce.codegen.writer import _docs as planar_docs
     obs = functions.reference
     base = planar_docs(obs.design, functions.planar, config)
     im = obs.immersion
@@ -161,7 +166,6 @@ def _docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
 
 
 def _flip_docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
-    from lie_reduce.codegen.templates import FLIP_DECLARATION, FLIP_DEFINITION
     if functions.flip is None:
         return {"flip_decl": "", "flip_def": ""}
     flip, spec = functions.flip_map, functions.reference.spec
@@ -199,9 +203,6 @@ def codegen_observer(spec, out_dir, config: CodegenConfig | None = None, *, obse
     (saves the design's seconds); ``options`` override :class:`CodegenConfig` fields, and
     ``config.observer`` (``ekf`` / ``luenberger``) chooses the reduced observer.
     """
-    from lie_reduce.codegen.templates import HEADER_OBSERVER, SOURCE_OBSERVER
-    from lie_reduce.codegen.writer import write
-    from lie_reduce.observers.coupled import CoupledObserver, coupled_observer
     config = replace(config or CodegenConfig(), **options)
     obs = observer or coupled_observer(spec)
     if config.observer is not None and config.observer != obs.planar.observer:
@@ -248,26 +249,17 @@ def load_observer(result: CodegenResult, build_dir=None, flags=CFLAGS) -> Compil
     return CompiledObserver(lib, result)
 
 
-_COMPILED: dict = {}
-
-
 def compiled_observer(obs) -> CompiledObserver:
     """The generated C observer-controller of ``obs`` (a
     :class:`~lie_reduce.observers.coupled.CoupledObserver`), compiled once per spec file
-    (path, modification time) and reduced observer, so that every study of a process that runs
-    it in the loop shares one library; a spec not read from a file is compiled each time."""
-    import os
-    path = Path(obs.spec.file)
-    key = ((str(path.resolve()), os.stat(path).st_mtime_ns, obs.planar.observer)
-           if path.is_file() else None)
-    if key is not None and key in _COMPILED:
-        return _COMPILED[key][0]
-    tmp = tempfile.TemporaryDirectory(prefix="lie_reduce_observer_")
-    compiled = load_observer(codegen_observer(obs.spec, Path(tmp.name) / "src", observer=obs),
-                             Path(tmp.name) / "build")
-    if key is not None:
-        _COMPILED[key] = (compiled, tmp)       # the directory lives as long as the library
-    else:
-        compiled._build_dir = tmp              # removed when the library object goes
-    return compiled
+    (path, modification time; :func:`lie_reduce.design.cache.per_file`) and reduced observer,
+    so that every study of a process that runs it in the loop shares one library; a spec not
+    read from a file is compiled each time."""
+    def build() -> CompiledObserver:
+        tmp = tempfile.TemporaryDirectory(prefix="lie_reduce_observer_")
+        compiled = load_observer(codegen_observer(obs.spec, Path(tmp.name) / "src",
+                                                  observer=obs), Path(tmp.name) / "build")
+        compiled.workdir = tmp      # the directory lives as long as the library object
+        return compiled
+    return per_file(obs.spec.file, ("compiled observer", obs.planar.observer), build)
 

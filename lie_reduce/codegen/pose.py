@@ -70,8 +70,7 @@ def require_controller(reduction):
 
 
 def _values(reduction) -> dict:
-    from lie_reduce.reduction import _gain_and_values
-    gain, values = _gain_and_values(reduction.spec)
+    gain, values = reduction.spec.gain_and_values()
     if reduction.controller.gain != gain and reduction.controller.gain not in values:
         values[reduction.controller.gain] = sp.Integer(1)
     return values

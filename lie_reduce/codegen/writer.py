@@ -5,6 +5,7 @@ import os
 import re
 import shutil
 import tempfile
+import textwrap
 from pathlib import Path
 
 import casadi
@@ -110,7 +111,6 @@ def _docs(design, functions: ControllerFunctions, config: CodegenConfig) -> dict
 
 def _wrap(text: str, width: int = 96) -> str:
     """Wrap the long comment lines of the header at ``width`` characters."""
-    import textwrap
     out = []
     for line in text.splitlines():
         if len(line) > width and line.startswith(" * "):

@@ -4,6 +4,14 @@ reduce -> the reduced (chart) system with the spec's output -> feedback linearis
 state feedback and observers (continuous and discretised) -> region of attraction -> (with
 ``uncertain:``) the robust normal form and its Routh-Hurwitz certificate.
 
+:func:`cached` is the design the simulator, the observers and ``codegen`` share: without the
+regions of attraction, memoised for a spec file (:mod:`~lie_reduce.design.cache`).
+
+Layer: above mechanics and reduction (it designs for their reduced systems), below the
+algorithm packages. It may import mechanics, reduction, spec, check and the base modules; it
+never imports observers, planning, kbvs, codegen, simulation, studies, report or the
+``lie_reduce`` facade.
+
 Example
 -------
 >>> import lie_reduce
@@ -19,6 +27,7 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.check import as_spec
+from lie_reduce.design.cache import per_file
 from lie_reduce.design.feedback import FeedbackLinearization, NotLinearizable, feedback_linearize
 from lie_reduce.design.observers import (discrete_feedback, discretize, luenberger_lqg,
                                          state_feedback)
@@ -26,11 +35,13 @@ from lie_reduce.design.options import DesignOptions, read_options
 from lie_reduce.design.roa import (NoTaskPoint, RegionOfAttraction, best_scaled_region,
                                    empirical_bounds, region_of_attraction, task_point)
 from lie_reduce.design.robust import RobustForm, robust_normal_form
+from lie_reduce.design.routh_hurwitz import robust_analysis
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction import Reduction, reduce
+from lie_reduce.mechanics import reduce
+from lie_reduce.reduction import Reduction
 from lie_reduce.reduction.dynamics import NotInBase, express_in_base
 
-__all__ = ["Design", "design"]
+__all__ = ["Design", "design", "cached"]
 
 
 class DesignError(SpecError):
@@ -213,8 +224,19 @@ def design(spec, regions: bool = True) -> Design:
                   region, scaled, empirical, robust, routh)
 
 
+def cached(spec) -> Design:
+    """``design(spec, regions=False)``: the controller without the regions of attraction,
+    what the simulator, the observers and ``codegen`` need; memoised for a spec file by its
+    resolved path and modification time (:func:`~lie_reduce.design.cache.per_file`), so the
+    studies and code generation of one process design it once. A :class:`Design` is returned
+    as it is; a TaskSpec or YAML text is designed on every call.
+    """
+    if isinstance(spec, Design):
+        return spec
+    return per_file(spec, "design", lambda: design(spec, regions=False))
+
+
 def _robust(spec, options, state, drift, field, h):
-    from lie_reduce.design.routh_hurwitz import robust_analysis
     name, low, high = options.uncertain
     p = sp.Symbol(name, real=True)
     try:

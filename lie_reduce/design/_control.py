@@ -12,7 +12,7 @@ from __future__ import annotations
 
 class _LazyControl:
     def __getattr__(self, name):
-        import control as _control
+        import control as _control     # heavy (about 3 s): on first use
         return getattr(_control, name)
 
 

@@ -23,7 +23,7 @@ import numpy as np
 
 
 def _linalg():
-    import scipy.linalg     # loaded on first use: spec checks and reductions never need it
+    import scipy.linalg     # heavy: loaded on first use (spec checks and reductions never need it)
     return scipy.linalg
 
 

@@ -93,7 +93,7 @@ class ObserverGains(_Json):
 
 def _linalg():
     """scipy.linalg, loaded on first use (it is slow to import and only design needs it)."""
-    import scipy.linalg
+    import scipy.linalg     # heavy: loaded on first use
     return scipy.linalg
 
 
@@ -346,11 +346,11 @@ class ExtendedKalmanFilter:
         self.output_function = F("ekf_output", [q], [y], ["q"], ["y"])
         self.output_jacobian_function = F("ekf_output_jacobian", [q], [H], ["q"], ["dy_dq"])
         # model and Jacobian in one call: from Python the cost is mostly call overhead
-        self._predict = F("ekf_predict", [q, u], [z, A])
-        self._observe = F("ekf_observe", [q], [y, H])
+        self.predict_function = F("ekf_predict", [q, u], [z, A])
+        self.observe_function = F("ekf_observe", [q], [y, H])
         P, ym = casadi.SX.sym("P", n, n), casadi.SX.sym("y", m)
         zP = A @ P @ A.T + self.Q
-        yz, Hz = self._observe(z)
+        yz, Hz = self.observe_function(z)
         qn, Pn = _joseph(z, zP, ym - yz, Hz, self.R, casadi.solve, casadi.SX.eye(n))
         self.filter_function = F("ekf_step", [q, P, u, ym], [qn, Pn], ["q", "P", "u", "y"],
                                  ["q_next", "P_next"])
@@ -358,9 +358,9 @@ class ExtendedKalmanFilter:
         # division, symmetrised): step_checked uses it, so the Python reference and the C
         # agree to rounding (numpy's BLAS orders the sums differently)
         Ps = casadi.SX.sym("P", n, n)
-        qp_s, A_s = self._predict(q, u)
+        qp_s, A_s = self.predict_function(q, u)
         Pp_s = casadi.mtimes(casadi.mtimes(A_s, Ps), A_s.T) + casadi.DM(self.Q)
-        yp_s, H_s = self._observe(qp_s)
+        yp_s, H_s = self.observe_function(qp_s)
         qn_s, Pn_s = _joseph(qp_s, Pp_s, ym - yp_s, H_s, casadi.DM(self.R), _solve,
                              casadi.DM.eye(n))
         self._full_step = F("ekf_full_step", [q, Ps, u, ym], [qp_s, Pp_s, qn_s,
@@ -368,7 +368,7 @@ class ExtendedKalmanFilter:
 
     def predict(self, q, P, u: float) -> tuple[np.ndarray, np.ndarray]:
         """Propagate the estimate over one sample with the commanded ``u``."""
-        qp, A = self._predict(np.asarray(q, dtype=float), float(u))
+        qp, A = self.predict_function(np.asarray(q, dtype=float), float(u))
         A = np.asarray(A)
         return np.asarray(qp).ravel(), A @ np.asarray(P, dtype=float) @ A.T + self.Q
 
@@ -378,7 +378,7 @@ class ExtendedKalmanFilter:
         y = np.asarray(y, dtype=float).ravel()
         if y.size != self.m or not np.all(np.isfinite(y)):
             return q, P, False
-        yp, H = self._observe(q)
+        yp, H = self.observe_function(q)
         qn, Pn = _joseph(q, P, y - np.asarray(yp).ravel(), np.asarray(H), self.R,
                          np.linalg.solve, np.eye(self.n))
         if not (np.all(np.isfinite(qn)) and np.all(np.isfinite(Pn))):

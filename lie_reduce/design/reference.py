@@ -22,6 +22,8 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.bridge import numeric_function
+from lie_reduce.design import DesignError
+from lie_reduce.design.observers import ExtendedKalmanFilter
 
 
 @dataclass
@@ -101,12 +103,10 @@ class ReferenceController:
     """The discrete controller of a :class:`~lie_reduce.design.Design`, in numpy."""
 
     def __init__(self, design, observer: str | None = None):
-        from lie_reduce.design.observers import ExtendedKalmanFilter
         fl, opt = design.linearization, design.options
         if fl.inverse is None:
             # the controller turns demanded s into states through q(s) (3.9); without it there
             # is no discrete controller to run or generate
-            from lie_reduce.design import DesignError
             raise DesignError(
                 f"the observer-based controller needs the inverse map q(s), which exists only "
                 f"when the output's relative degree equals the number of chart coordinates "

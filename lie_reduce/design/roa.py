@@ -30,7 +30,7 @@ def task_point(fl, values: dict, starts: int = 16, seed: int = 0) -> np.ndarray:
     the zero nearest the chart's origin that least squares finds from 0 and from ``starts``
     random points in [-1, 1]^n (a zero where |s| is flat at 0 needs the others). Raises
     :class:`NoTaskPoint` if none is found."""
-    from scipy.optimize import least_squares
+    from scipy.optimize import least_squares     # heavy: loaded on first use
     s_of_q = numeric_function(list(fl.coordinates), fl.state, values)
     n = len(fl.state)
     if np.all(np.abs(s_of_q(*np.zeros(n))) <= 1e-12):
@@ -81,7 +81,7 @@ class RegionOfAttraction:
 
 def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int = 0) -> float:
     """min ||T s(q)|| over q on the singular set (each factor = 0), by multi-start SLSQP."""
-    from scipy.optimize import minimize   # here, not at import: scipy.optimize is slow to load
+    from scipy.optimize import minimize   # heavy: here, not at import (slow to load)
     state = fl.state
     s_of_q = numeric_function(list(fl.coordinates), state, values)
     T = np.ones(fl.relative_degree) if scale is None else np.asarray(scale, dtype=float)
@@ -109,7 +109,7 @@ def region_of_attraction(fl, K, L, values: dict, d_fraction: float = 0.99, a: fl
     millimetres with radians per millimetre. ``center`` is the task point q* if the caller
     has it (:func:`task_point`, found here otherwise).
     """
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq     # heavy: loaded on first use
     k = fl.relative_degree
     T = np.ones(k) if scale is None else np.asarray(scale, dtype=float)
     Ti = np.diag(1 / T)
@@ -180,7 +180,6 @@ class ClosedLoop:
     """
 
     def __init__(self, fl, system, K, L, values):
-        from lie_reduce.bridge import numeric_function
         if fl.inverse is None:
             raise ValueError("the closed loop needs the inverse map q(s)")
         self.n, self.k = len(fl.state), fl.relative_degree
@@ -211,7 +210,7 @@ class ClosedLoop:
 
     def final_s(self, q0, horizon: float, s_hat0=None):
         """||s|| at the end of a simulation from q0, or inf if it failed or hit a singularity."""
-        from scipy.integrate import solve_ivp
+        from scipy.integrate import solve_ivp     # heavy: loaded on first use
         s_hat0 = self.seeded(q0) if s_hat0 is None else s_hat0
         with np.errstate(all="ignore"):
             try:

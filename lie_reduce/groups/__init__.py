@@ -3,6 +3,9 @@
 Elements are homogeneous matrices, twists are vectors (translation first).
 Every operation is a classmethod; the backend follows the argument type.
 
+Layer: base, the bottom of the layers with errors, expressions, trig, charts and bridge. It
+imports only :mod:`lie_reduce.errors`; it never imports spec or anything above it.
+
 Examples
 --------
 >>> import numpy as np

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
+import casadi
 import numpy as np
+import sympy
 
 from lie_reduce.errors import GroupError
 from lie_reduce.groups._backend import SYMPY, backend_of, get_backend
@@ -398,11 +400,9 @@ class MatrixLieGroup:
         """
         key = str(backend).strip().lower()
         if key == "sympy":
-            import sympy
             B = SYMPY
             make = lambda name: sympy.Symbol(name, real=True)  # noqa: E731
         elif key in {"casadi", "casadi.sx"}:
-            import casadi
             B = get_backend("casadi.sx")
             make = casadi.SX.sym
         else:

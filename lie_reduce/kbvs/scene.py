@@ -53,7 +53,7 @@ class Scene:
 
 
 def _skimage_image(name: str) -> np.ndarray:
-    from skimage import color, data
+    from skimage import color, data    # heavy (scikit-image, about 1 s): first scene only
     loader = getattr(data, name, None)
     if loader is None or name.startswith("_") or not callable(loader):
         raise ValueError(f"scene image {name!r} is not an image of skimage.data "
@@ -104,7 +104,7 @@ def load_scene(block=None, *, pixel_m: float | None = None) -> Scene:
 
 def _blur(texture, block, pixel_m, texel, mode) -> np.ndarray:
     """The texture seen through the optics: a Gaussian of ``blur_px`` pixels, in texels."""
-    from scipy import ndimage
+    from scipy import ndimage     # heavy: loaded on first use
     sigma_px = float(block.get("blur_px", 0.8))
     if pixel_m is not None and sigma_px > 0:
         texture = ndimage.gaussian_filter(texture, sigma_px * pixel_m / texel, mode=mode)
@@ -113,7 +113,7 @@ def _blur(texture, block, pixel_m, texel, mode) -> np.ndarray:
 
 def _resample(image: np.ndarray, h: int, w: int) -> np.ndarray:
     """``image`` resampled to (h, w) by bilinear interpolation."""
-    from scipy import ndimage
+    from scipy import ndimage     # heavy: loaded on first use
     r = np.linspace(0, image.shape[0] - 1, h)
     c = np.linspace(0, image.shape[1] - 1, w)
     R, C = np.meshgrid(r, c, indexing="ij")

@@ -189,7 +189,7 @@ def simulate_batch(plant: ConstrainedPlant, law, q0, qdot0, times, *, rtol=1e-6,
     integrated by scipy's DOP853 on the whole batch at once. ``on_time(t)``, if given, is
     called with the time reached (for progress).
     """
-    from scipy.integrate import solve_ivp
+    from scipy.integrate import solve_ivp     # heavy: loaded on first use
     q0, qdot0 = np.atleast_2d(q0), np.atleast_2d(qdot0)
     batch, n = q0.shape
 

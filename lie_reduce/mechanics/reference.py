@@ -25,7 +25,6 @@ class TorqueLaw:
     """``law(meas) -> tau``, batched over the first axis; also V and its parts."""
 
     def __init__(self, reduction):
-        from lie_reduce.reduction import _gain_and_values
         shape = reduction.shape
         if shape is None or shape.backstepping is None:
             raise ValueError("the reduction has no backstepping law (a spec with "
@@ -33,7 +32,7 @@ class TorqueLaw:
         bs = shape.backstepping
         spec = reduction.spec
         model = shape.model
-        _gain, values = _gain_and_values(spec)
+        _gain, values = spec.gain_and_values()
         _g, symbols = spec.group.symbolic_element("sympy")
         self.pose_symbols = tuple(symbols.values())
         self.shape_symbols = tuple(model.shape) + tuple(model.shape_velocity)

@@ -7,8 +7,18 @@
 * :mod:`~lie_reduce.observers.coupled`: the coupled reduced/fiber observer (4.12)-(4.13) with
   the planar controller, the Python reference of the generated observer-controller
   (:mod:`lie_reduce.codegen.observer`);
-* studies (``lie-reduce simulate SPEC --study NAME``): ``deadbeat`` (Figure 4.1),
-  ``figure4_3`` / ``figure4_4`` (kind ``asymptotic``), ``observer_loop`` (kind ``generated``).
+* :mod:`~lie_reduce.observers.flip`: the bevel flip ``g -> F g G`` as a verified symmetry of
+  the observer-controller (4.5);
+* :mod:`~lie_reduce.observers.options`, :mod:`~lie_reduce.observers.system`: the spec's
+  ``observer:`` block, and its system stepped exactly by the group exponential.
+
+Their studies (``lie-reduce simulate SPEC --study NAME``: ``deadbeat``, Figure 4.1;
+``figure4_3`` / ``figure4_4``; ``observer_loop``) are in :mod:`lie_reduce.studies`.
+
+Layer: one of the three algorithm packages (observers, planning, kbvs), above design, below
+codegen. It may import design, mechanics, reduction, spec, check and the base modules; it
+never imports planning or kbvs (the algorithm packages are independent), codegen, simulation,
+studies, report or the ``lie_reduce`` facade.
 
 Example
 -------

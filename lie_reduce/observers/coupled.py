@@ -28,13 +28,20 @@ Example
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi
 import numpy as np
 import sympy as sp
 
 from lie_reduce.bridge import casadi_function, numeric_function
+from lie_reduce.check import as_spec
+from lie_reduce.design import cached
+from lie_reduce.design.cache import per_file
+from lie_reduce.design.reference import ReferenceController
 from lie_reduce.errors import SpecError
+from lie_reduce.observers.immersion import derive_immersion
+from lie_reduce.observers.options import read_observer_options
 
 __all__ = ["CoupledObserver", "CoupledMemory", "coupled_observer", "fiber_gains"]
 
@@ -49,7 +56,7 @@ class CoupledMemory:
 
 
 def _expm(M):
-    import scipy.linalg
+    import scipy.linalg     # heavy: loaded on first use (spec checks and reductions never need it)
     return scipy.linalg.expm(M)
 
 
@@ -68,11 +75,11 @@ def fiber_gains(Phi, C, poles_continuous=None, step=1.0, noise_variance=1.0,
     """
     Phi, C = np.atleast_2d(Phi), np.atleast_2d(C)
     if poles_continuous is not None:
-        from lie_reduce.design._control import control
+        import control      # heavy (python-control, about 3 s): only for placed fiber poles
         discrete = np.exp(np.asarray(poles_continuous, dtype=float) * step)
         M = np.asarray(control.place(Phi.T, C.T, discrete)).T
         return np.linalg.solve(Phi, M)
-    import scipy.linalg
+    import scipy.linalg     # heavy: loaded on first use
     n, m = Phi.shape[0], C.shape[0]
     Q = process_std ** 2 * np.eye(n)
     R = noise_variance * np.eye(m)
@@ -87,20 +94,11 @@ class CoupledObserver:
     """
 
     def __init__(self, spec, design=None, reduced: str | None = None):
-        import lie_reduce
-        from lie_reduce.check import as_spec
-        from lie_reduce.design.reference import ReferenceController
-        from lie_reduce.observers.immersion import derive_immersion
-        from lie_reduce.observers.options import read_observer_options
         spec = as_spec(spec)
         self.spec = spec
         if design is None:
-            from pathlib import Path
-
-            from lie_reduce.simulation.campaign import load_design
             # memoised by path and modification time: studies and codegen share one design
-            design = load_design(spec.file) if Path(spec.file).is_file() else \
-                lie_reduce.design(spec, regions=False)
+            design = cached(spec.file if Path(spec.file).is_file() else spec)
         self.design = design
         self.options = read_observer_options(spec)
         # reduced: ekf or luenberger overriding observer.reduced (itself design.observer's)
@@ -172,7 +170,7 @@ class CoupledObserver:
         n = spec.group.space_dim
         entries = [g[i, j] for i in range(n) for j in range(n)] + [g[i, n] for i in range(n)]
         self.chart_pose = casadi_function("chart_pose", entries, list(q), values)
-        self._chart_pose_np = numeric_function(entries, list(q), values)
+        self.chart_pose_np = numeric_function(entries, list(q), values)   # numpy twin
         self.r_index = [im.coordinates.index(c) for c in im.reduced]
         self.h_index = [im.coordinates.index(c) for c in im.fiber]
 
@@ -249,29 +247,17 @@ class CoupledObserver:
 
     def pose(self, memory: CoupledMemory) -> np.ndarray:
         """The estimated pose, R row-major then p."""
-        return np.asarray(self._chart_pose_np(*self.coordinates(memory)), dtype=float).ravel()
-
-
-_OBSERVERS: dict = {}
+        return np.asarray(self.chart_pose_np(*self.coordinates(memory)), dtype=float).ravel()
 
 
 def coupled_observer(spec, design=None) -> CoupledObserver:
     """The coupled observer-controller of ``spec`` (path, YAML text or TaskSpec).
 
-    Memoised for a spec read from a file (by path and modification time), so the studies,
-    ``codegen`` and tests build the design once per process.
+    Memoised for a spec read from a file (by path and modification time,
+    :func:`lie_reduce.design.cache.per_file`), so the studies, ``codegen`` and tests build the
+    design once per process; with a ``design`` given it is built anew.
     """
-    import os
-    from pathlib import Path
-    from lie_reduce.check import as_spec
     spec = as_spec(spec)
-    key = None
-    if design is None and Path(spec.file).is_file():
-        path = Path(spec.file).resolve()
-        key = (str(path), os.stat(path).st_mtime_ns)
-        if key in _OBSERVERS:
-            return _OBSERVERS[key]
-    obs = CoupledObserver(spec, design)
-    if key is not None:
-        _OBSERVERS[key] = obs
-    return obs
+    if design is not None:
+        return CoupledObserver(spec, design)
+    return per_file(spec.file, "coupled observer", lambda: CoupledObserver(spec))

@@ -45,7 +45,11 @@ from dataclasses import dataclass, replace
 import casadi
 import numpy as np
 
+from lie_reduce.bridge import numeric_function
 from lie_reduce.errors import SpecError, reject_unknown
+from lie_reduce.observers.coupled import coupled_observer
+from lie_reduce.observers.immersion import default_measurement
+from lie_reduce.spec import constant
 
 __all__ = ["BevelFlip", "read_flip", "flip_memory", "flip_state_function", "FLIP_FIELDS",
            "measurement_function"]
@@ -96,7 +100,6 @@ def _wrap(a):
 
 
 def _twist(spec, block, key):
-    from lie_reduce.observers.options import constant
     value = block.get(key)
     n = spec.group.tangent_dim
     if value is None:
@@ -111,7 +114,6 @@ def _twist(spec, block, key):
 
 def _expressions_function(spec, expressions):
     """numpy callable g (matrix) -> values of spec expressions in R, p."""
-    from lie_reduce.bridge import numeric_function
     env = spec.environment()
     _g, symbols = spec.group.symbolic_element("sympy")
     f = numeric_function([e.to_sympy(env) for e in expressions], list(symbols.values()),
@@ -226,7 +228,6 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
     if not given). SpecError naming ``flip.*`` for a malformed block or a flip that is not a
     symmetry of the task and the measurement.
     """
-    from lie_reduce.observers.asymptotic_study import _angular
     block = spec.blocks.get("flip")
     if block is None:
         return None
@@ -236,7 +237,6 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
     F = np.asarray(group.exp(_twist(spec, block, "world")), dtype=float)
     G = np.asarray(group.exp(_twist(spec, block, "body")), dtype=float)
     if observer is None:
-        from lie_reduce.observers.coupled import coupled_observer
         observer = coupled_observer(spec)
     rng = np.random.default_rng(seed)
     elements = [np.asarray(group.sample(rng), dtype=float) for _ in range(_SAMPLES)]
@@ -261,7 +261,7 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
                         f"measured entries transform linearly", file=spec.file,
                         field="flip.world")
     M = np.where(np.abs(M) < 1e-12, 0.0, M)
-    angular = _angular(spec)
+    angular = spec.chart.angular()
     chart = _ChartMap(observer, angular)
     D, c, c_res = chart.fit(F, G, rng, "flip", spec)
     Dl, cl, l_res = chart.fit(np.linalg.inv(F), np.eye(G.shape[0]), rng, "flip.world", spec)
@@ -290,8 +290,7 @@ def _check_structure(spec, obs, D, angular):
 
 def measurement_function(spec, observer):
     """numpy callable: the observer's measured entries of a group element (4x4 for SE(3))."""
-    from lie_reduce.observers.immersion import _position
-    return _expressions_function(spec, observer.options.measurement or _position(spec))
+    return _expressions_function(spec, observer.options.measurement or default_measurement(spec))
 
 
 # -- the memory transform: numpy (reference) and CasADi (generated C) --------------------------

@@ -21,9 +21,9 @@ printed; the derived ``A(r)`` here equals ``T A_h`` up to the ordering of the pa
 Example
 -------
 >>> import lie_reduce
->>> from lie_reduce.simulation.campaign import load_design      # memoised: one design per file
+>>> from lie_reduce.design import cached      # memoised: one design per file
 >>> spec = lie_reduce.load_spec("derivations/needle_observer.yaml")
->>> im = derive_immersion(spec, load_design("derivations/needle_observer.yaml").reduction)
+>>> im = derive_immersion(spec, cached("derivations/needle_observer.yaml").reduction)
 >>> im.names, im.fiber
 (('y', 'z', 'cos(alpha)', 'sin(alpha)'), ('y', 'z', 'alpha'))
 >>> im.A[0, 3], im.A[2, 3]
@@ -36,8 +36,13 @@ from dataclasses import dataclass
 import sympy as sp
 
 from lie_reduce.errors import SpecError
+from lie_reduce.expressions import parse_expression
+from lie_reduce.mechanics import reduce
+from lie_reduce.spec import group_environment
+from lie_reduce.trig import only_through_trig
 
-__all__ = ["FiberImmersion", "ImmersionError", "derive_immersion", "measurement_in_chart"]
+__all__ = ["FiberImmersion", "ImmersionError", "derive_immersion", "measurement_in_chart",
+           "default_measurement"]
 
 
 class ImmersionError(SpecError):
@@ -85,13 +90,6 @@ class FiberImmersion:
                 "measurement": [str(e) for e in self.measurement]}
 
 
-def _only_through_trig(expr, a) -> bool:
-    """True when ``a`` appears in ``expr`` only inside sin(a) and cos(a)."""
-    s, c = sp.Dummy(), sp.Dummy()
-    e = sp.expand_trig(sp.sympify(expr)).xreplace({sp.sin(a): s, sp.cos(a): c})
-    return a not in e.free_symbols
-
-
 def measurement_in_chart(spec, expressions) -> tuple:
     """Each measured expression (in R, p) written in the chart coordinates."""
     env = spec.environment()
@@ -111,12 +109,11 @@ def derive_immersion(spec, reduction=None, measurement=None) -> FiberImmersion:
     ``measurement`` is a sequence of spec expressions (default: the position ``p``, the tip
     the imaging system sees); ``reduction`` saves recomputing ``lie_reduce.reduce(spec)``.
     """
-    import lie_reduce
     if spec.chart is None:
         raise ImmersionError("the fiber observer needs a chart ('chart:'), whose coordinates "
                              "outside the reduced ones are the fiber", file=spec.file,
                              field="chart")
-    red = (reduction or lie_reduce.reduce(spec)).chart
+    red = (reduction or reduce(spec)).chart
     q = spec.chart.symbols()
     names = red.coordinates
     reduced = [i for i, nm in enumerate(names) if nm in red.reduced_coordinates]
@@ -132,7 +129,7 @@ def derive_immersion(spec, reduction=None, measurement=None) -> FiberImmersion:
     angular, imm_names, imm_exprs, imm_rates = [], [], [], []
     for i in fiber:
         a = q[i]
-        is_angle = all(_only_through_trig(e, a) for e in list(element) + rate) and \
+        is_angle = all(only_through_trig(e, a) for e in list(element) + rate) and \
             any(e.has(a) for e in element)
         angular.append(is_angle)
         if is_angle:
@@ -175,7 +172,7 @@ def derive_immersion(spec, reduction=None, measurement=None) -> FiberImmersion:
     A = sp.Matrix([[sp.simplify(sp.diff(e, z)) for z in Z] for e in rows])
     b = sp.Matrix([sp.simplify(e.xreplace({z: 0 for z in Z})) for e in rows])
 
-    meas_exprs = measurement if measurement is not None else _position(spec)
+    meas_exprs = measurement if measurement is not None else default_measurement(spec)
     meas = measurement_in_chart(spec, meas_exprs)
     red_rows, fib_rows, C = [], [], []
     reduced_syms = {q[i] for i in reduced}
@@ -204,12 +201,12 @@ def derive_immersion(spec, reduction=None, measurement=None) -> FiberImmersion:
                           tuple(fib_rows), tuple(C))
 
 
-def _position(spec):
-    from lie_reduce.expressions import parse_expression
-    from lie_reduce.spec import _group_environment
+def default_measurement(spec) -> tuple:
+    """The position ``p`` as spec expressions ``p[0], p[1], ...``: what the fiber observer
+    measures when ``observer.measurement`` is not given (the tip the imaging system sees)."""
     if not spec.group.has_translation:
         raise ImmersionError(f"{spec.group.name} has no position to measure; give "
                              f"observer.measurement", file=spec.file,
                              field="observer.measurement")
-    shapes = _group_environment(spec.group)[1]
+    shapes = group_environment(spec.group)[1]
     return tuple(parse_expression(f"p[{i}]", shapes) for i in range(spec.group.space_dim))

@@ -16,8 +16,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from lie_reduce.design.options import OBSERVERS
 from lie_reduce.errors import SpecError
 from lie_reduce.expressions import parse_expression
+from lie_reduce.spec import constant, group_environment
 
 __all__ = ["ObserverOptions", "read_observer_options", "OBSERVER_FIELDS"]
 
@@ -32,22 +34,8 @@ class ObserverOptions:
     reduced: str | None = None           # ekf or luenberger; None: design.observer
 
 
-def constant(spec, value, where: str) -> float:
-    """A number or constant expression of the parameters, as a float (SpecError naming it)."""
-    shapes = {name: () for name in spec.parameters}
-    try:
-        e = parse_expression(value, shapes, field=where)
-        return float(e.to_sympy(spec.parameter_symbols()).xreplace(
-            spec.parameter_values(exact=True)))
-    except SpecError as exc:
-        raise exc.located(file=spec.file) from None
-    except TypeError:
-        raise SpecError(f"{value!r} is not a number", file=spec.file, field=where) from None
-
-
 def read_observer_options(spec) -> ObserverOptions:
     """Read and check ``observer:`` of ``spec``."""
-    from lie_reduce.spec import _group_environment
     block = dict(spec.blocks.get("observer", {}))
     for key in block:
         if key not in OBSERVER_FIELDS:
@@ -55,7 +43,7 @@ def read_observer_options(spec) -> ObserverOptions:
                             file=spec.file, field=f"observer.{key}")
     out = {}
     if "measurement" in block:
-        shapes = {**_group_environment(spec.group)[1], **{p: () for p in spec.parameters}}
+        shapes = {**group_environment(spec.group)[1], **{p: () for p in spec.parameters}}
         value = block["measurement"]
         items = list(value) if isinstance(value, (list, tuple)) else [value]
         exprs = []
@@ -76,7 +64,6 @@ def read_observer_options(spec) -> ObserverOptions:
                                 field=where)
         out["measurement"] = tuple(exprs)
     if "reduced" in block:
-        from lie_reduce.design.options import OBSERVERS
         if block["reduced"] not in OBSERVERS:
             raise SpecError(f"unknown reduced observer {block['reduced']!r} (known: "
                             f"{', '.join(OBSERVERS)})", file=spec.file, field="observer.reduced")

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lie_reduce.bridge import numeric_function
+from lie_reduce.design.options import read_options
 
 __all__ = ["SampledSystem", "counter_uniform"]
 
@@ -43,7 +44,6 @@ class SampledSystem:
         num = numeric_function([*drift, *[e for t in inputs.values() for e in t]], [], values)()
         d = spec.group.tangent_dim
         if step is None:
-            from lie_reduce.design.options import read_options
             step = read_options(spec).step if "design" in spec.blocks else 1.0
         return cls(spec.group, np.array(num[:d], dtype=float),
                    np.array(num[d:], dtype=float).reshape(len(inputs), d), tuple(inputs),

@@ -8,6 +8,14 @@ so that arcs of radius 1/kappa reach a circular target around polygon obstacles.
 * :func:`next_bevel`: only the bevel for the next interval (the roadmap's policy, cheap);
 * :func:`plan_spec`: the whole job for a spec (``lie_reduce.plan``, ``lie-reduce plan``);
 * :func:`~lie_reduce.planning.plots.plot_plan`: obstacles, target, planned and executed paths.
+
+The loop that replans while the needle is steered (studies ``integrated``, ``open_loop``) is
+:mod:`lie_reduce.studies.integrated`.
+
+Layer: one of the three algorithm packages (observers, planning, kbvs), above design, below
+codegen. It may import design, mechanics, reduction, spec, check and the base modules (it
+needs only spec and the base); it never imports observers or kbvs (the algorithm packages are
+independent), codegen, simulation, studies, report or the ``lie_reduce`` facade.
 """
 from lie_reduce.planning.api import PlanResult, plan_spec
 from lie_reduce.planning.planner import Plan, PlanError, next_bevel, plan, trace

@@ -11,8 +11,11 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from lie_reduce.errors import SpecError
 from lie_reduce.planning.planner import Plan, plan
+from lie_reduce.planning.roadmap import roadmap
 from lie_reduce.planning.scenario import Scenario, read_scenario
+from lie_reduce.spec import TaskSpec, load_spec
 
 __all__ = ["PlanResult", "plan_spec"]
 
@@ -50,20 +53,17 @@ def plan_spec(spec, method=None, *, save=None, progress=None) -> PlanResult:
     plan there (PNG by suffix); ``progress(done, total)`` is told how the roadmap's build goes.
     Raises SpecError for a bad block and PlanError when the target cannot be reached.
     """
-    from lie_reduce.spec import TaskSpec, load_spec
     start = time.perf_counter()
     task = spec if isinstance(spec, TaskSpec) else load_spec(spec)
     sc = read_scenario(task)
     if method is not None and method not in ("roadmap", "shortest"):
-        from lie_reduce.errors import SpecError
         raise SpecError(f"unknown planner method {method!r} (known: roadmap, shortest)")
     if (method or sc.method) == "roadmap" and progress is not None:
-        from lie_reduce.planning.roadmap import roadmap
         roadmap(sc, progress=progress)
     result = plan(sc, method=method)
     wall = time.perf_counter() - start
     if save:
-        from lie_reduce.planning.plots import save_plan_figure
+        from lie_reduce.planning.plots import save_plan_figure   # heavy: matplotlib.pyplot
         save_plan_figure(save, sc, result, title=f"{task.name}: {result.method}")
     return PlanResult(spec=task.file if task.file != "<string>" else task.name, scenario=sc,
                       plan=result, wall_s=wall)

@@ -12,17 +12,19 @@
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
 from lie_reduce.errors import LieReduceError
-from lie_reduce.planning.geometry import Occupancy, arc_end
+from lie_reduce.planning.cache import occupancy
+from lie_reduce.planning.geometry import arc_end
+from lie_reduce.planning.roadmap import roadmap
 from lie_reduce.planning.scenario import METHODS
+from lie_reduce.planning.shortest import search
 
-__all__ = ["Plan", "PlanError", "plan", "next_bevel", "trace", "occupancy"]
+__all__ = ["Plan", "PlanError", "plan", "next_bevel", "trace"]
 
 
 class PlanError(LieReduceError, ValueError):
@@ -70,28 +72,6 @@ def trace(state, segments, kappa, spacing=1.0):
         points.append(np.column_stack([ys, zs]))
         y, z, a = float(ys[-1]), float(zs[-1]), float(alphas[-1])
     return np.concatenate(points), (y, z, a)
-
-
-_CACHE: OrderedDict = OrderedDict()
-_CACHE_SIZE = 8
-
-
-def cached(kind, sc, build):
-    """``build()`` once per (kind, scenario contents); a few scenarios kept."""
-    key = (kind, sc.key)
-    if key in _CACHE:
-        _CACHE.move_to_end(key)
-        return _CACHE[key]
-    value = build()
-    _CACHE[key] = value
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return value
-
-
-def occupancy(sc) -> Occupancy:
-    """The scenario's raster of obstacles grown by its clearance (built once)."""
-    return cached("occupancy", sc, lambda: Occupancy(sc.obstacles, sc.workspace, sc.clearance))
 
 
 def _where(state) -> str:
@@ -158,7 +138,6 @@ def plan(sc, state=None, bevel=None, travelled=0.0, method=None) -> Plan:
                         f"{sc.max_length:g} mm); enlarge max_length")
     _check_reachable(sc, state, remaining)
     if method == "shortest":
-        from lie_reduce.planning.shortest import search
         segments, expanded = search(sc, occupancy(sc), state, bevel, remaining)
         if segments is None:
             why = (f"the search stopped after {-expanded} lattice states" if expanded < 0
@@ -167,7 +146,6 @@ def plan(sc, state=None, bevel=None, travelled=0.0, method=None) -> Plan:
                             f"avoiding the obstacles (turn radius {1 / sc.kappa:.0f} mm); move "
                             f"the target or enlarge max_length")
         return _plan(sc, state, bevel, segments, None, method)
-    from lie_reduce.planning.roadmap import roadmap
     rm = roadmap(sc)
     segments, probability = rm.most_likely(state, bevel, travelled)
     if probability <= 0:
@@ -195,7 +173,6 @@ def next_bevel(sc, state, bevel, travelled=0.0, method=None) -> tuple:
         raise PlanError(f"planner: no insertion left at {_where(state)} (max_length "
                         f"{sc.max_length:g} mm); enlarge max_length")
     _check_reachable(sc, state, remaining)
-    from lie_reduce.planning.roadmap import roadmap
     best, probability = roadmap(sc).action(state, int(bevel), travelled)
     if probability <= 0:
         raise PlanError(f"planner: no path from {_where(state)} to the target within "

@@ -35,6 +35,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
+from lie_reduce.planning.cache import cached, occupancy
 from lie_reduce.planning.geometry import arc_end
 
 __all__ = ["Roadmap", "roadmap"]
@@ -62,7 +63,6 @@ ROLLOUT_HEADING_SPREAD = math.radians(10)   # start heading spread of the sampli
 
 def roadmap(sc, progress=None) -> "Roadmap":
     """The scenario's roadmap, built once per scenario contents and cached."""
-    from lie_reduce.planning.planner import cached
     return cached("roadmap", sc, lambda: Roadmap(sc, progress=progress))
 
 
@@ -70,7 +70,6 @@ class Roadmap:
     """A built roadmap: nodes, sparse transitions per action, values per horizon."""
 
     def __init__(self, sc, progress=None):
-        from lie_reduce.planning.planner import occupancy
         self.sc = sc
         self.occupancy = occupancy(sc)
         self.step = sc.replan_every

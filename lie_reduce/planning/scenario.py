@@ -34,6 +34,7 @@ import numpy as np
 from matplotlib.path import Path as PolygonPath
 
 from lie_reduce.errors import SpecError
+from lie_reduce.spec import TaskSpec, constant, load_spec
 
 __all__ = ["Scenario", "read_scenario", "PLANNER_FIELDS", "METHODS"]
 
@@ -133,7 +134,6 @@ def read_scenario(spec, block=None) -> Scenario:
 
     Raises :class:`~lie_reduce.errors.SpecError` naming the field and the fix.
     """
-    from lie_reduce.spec import TaskSpec, load_spec
     if not isinstance(spec, TaskSpec):
         spec = load_spec(spec)
     if block is None:
@@ -158,7 +158,6 @@ class _Reader:
         if isinstance(value, (int, float)):
             out = float(value)
         else:
-            from lie_reduce.observers.options import constant
             out = constant(self.spec, value, f"planner.{where}")
         if not math.isfinite(out):
             raise self.fail(where, f"must be a finite number{unit}")

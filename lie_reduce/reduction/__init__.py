@@ -3,7 +3,13 @@
 spec -> subgroup H -> base space B = G/H (projection, constraints, section) -> reduced fields
 and reconstruction -> reduced task and certified Lyapunov controller (-> chart system).
 Each step is a plain function in its own module; :func:`reduce` chains them and returns one
-immutable :class:`Reduction`.
+immutable :class:`Reduction`. A spec with ``mechanics:`` is reduced one layer up, by
+:func:`lie_reduce.mechanics.reduce` (what :func:`lie_reduce.reduce` is), which derives its
+kinematics and reduces them here.
+
+Layer: above spec and check, below mechanics. It may import spec, check and the base
+modules; it never imports mechanics, design or anything above them, nor the ``lie_reduce``
+facade.
 
 Example
 -------
@@ -129,10 +135,12 @@ def reduce(spec, deferred: bool = False) -> Reduction:
         wrong rank, a chart whose coordinates do not reduce.
     """
     spec = as_spec(spec)
-    if "mechanics" in spec.blocks:
-        # Lagrangian reduction first; the derived kinematics go through the rest (5.5)
-        from lie_reduce.mechanics import mechanical_reduction
-        return mechanical_reduction(spec, _reduce_task)
+    if "mechanics" in spec.blocks and not spec.inputs:
+        # a mechanical system's kinematics are derived from its Lagrangian one layer up, by
+        # lie_reduce.mechanics.reduce (what lie_reduce.reduce is), which then reduces them here
+        raise SpecError("a spec with 'mechanics:' has no inputs until its kinematics are "
+                        "derived: reduce it with lie_reduce.reduce (lie_reduce.mechanics)",
+                        file=spec.file, field="mechanics")
     return _reduce_task(spec, deferred)
 
 
@@ -178,7 +186,7 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
         rec = (reconstruction(group, H_work, B_work, section_work, reduced, drift, inputs)
                if section else None)
         phi_B = _reduced_task(moved_by(phi, group, shift), B_work, group, section_work)
-        gain, values = _gain_and_values(spec)
+        gain, values = spec.gain_and_values()
         controller = _controller(spec, B_work, reduced, phi_B, gain, values, group,
                                  section_work, late_notes, shift)
         if controller is not None:
@@ -307,12 +315,3 @@ def _reduced_task(phi, B: BaseSpace, group, section: Section | None):
         raise SpecError("the task is not a polynomial in the base coordinates and no "
                         "section was found to restrict it; give 'projection:'",
                         field="task") from None
-
-
-def _gain_and_values(spec: TaskSpec):
-    """The gain symbol k (from the spec, default 1) and exact values of all parameters."""
-    values = spec.parameter_values(exact=True)
-    gain = sp.Symbol("k", real=True)
-    if "k" not in spec.parameters:
-        values[gain] = sp.Integer(1)
-    return gain, values

@@ -9,8 +9,10 @@ which substitutes a rational parametrisation of the whole group and expands.
 from __future__ import annotations
 
 import random
+import zlib
 from functools import lru_cache, reduce
 
+import flint
 import sympy as sp
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
@@ -139,7 +141,6 @@ def vanishes_at_random_points(expr, group) -> bool | None:
     proves the identity except with probability below (D / 2**48)**3, about 1e-40 here; a
     non-zero value is a proof that it fails.
     """
-    import random
     rng = random.Random(20261218)
     symbols, _g = group_symbols(group)
     group_set = set(symbols)
@@ -227,7 +228,6 @@ _PRIME = 2 ** 61 - 1
 def generic_value(x) -> sp.Rational:
     """A fixed generic rational for a parameter or an opaque expression (the same in every
     call, so decisions made at generic values are reproducible)."""
-    import zlib
     h = zlib.crc32(sp.srepr(x).encode())
     return sp.Rational(101 + h % 887, 37 + (h >> 12) % 173)
 
@@ -242,7 +242,6 @@ def _nullspace_by_structure(matrix: sp.Matrix):
     values do not give rationals, or a special case makes an exact solve fail; the caller
     then eliminates over the parameters' field.
     """
-    import flint
     atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
              if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
     generic = matrix.xreplace({x: generic_value(x) for x in atoms})

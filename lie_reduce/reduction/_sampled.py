@@ -12,6 +12,7 @@ import itertools
 import random
 from dataclasses import dataclass
 
+import flint
 import sympy as sp
 
 from lie_reduce.reduction._exact import _is_opaque, generic_value, rank, rational_points
@@ -94,7 +95,6 @@ def modular_values(values: list) -> list:
 
 def modular_rank(columns: list) -> int:
     """Rank of the matrix with these columns (lists of residues) over GF(PRIME)."""
-    import flint
     if not columns:
         return 0
     rows = len(columns[0])

@@ -14,12 +14,14 @@ from dataclasses import dataclass
 import sympy as sp
 
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction._exact import group_symbols, nullspace, rank, sparse_nullspace
+from lie_reduce.reduction._exact import (group_symbols, nullspace, rank, sparse_nullspace,
+                                         vanishes_on_group)
 from lie_reduce.reduction.parameters import (atoms_symbols, parameter_atoms,
                                              parameter_relations, plain_atoms)
 from lie_reduce.reduction._sampled import (PRIME, SamplePoints, independent_subset,
                                            modular_rank, modular_values, monomial_products)
-from lie_reduce.reduction.subgroup import Subgroup, left_derivative, right_derivative
+from lie_reduce.reduction.subgroup import (Subgroup, _velocity, left_derivative,
+                                           right_derivative)
 
 MAX_DEGREE = 3
 
@@ -151,7 +153,6 @@ def _derive_monomial(exps, group, eta, symbols) -> dict:
     Each rate of the field is linear (affine for p) in the entries, so this is a short sum;
     done on exponent tuples it avoids building sympy expressions for every monomial.
     """
-    from lie_reduce.reduction.subgroup import _velocity
     index = {s: i for i, s in enumerate(symbols)}
     out: dict = {}
     for s, rate in _velocity(group, tuple(eta), "right"):
@@ -320,7 +321,6 @@ def _tidy_relation(expr, coords):
 
 def check_projection(exprs, group, subgroup, samples, target) -> None:
     """A projection from the spec must be H-invariant and have rank dim G - dim H."""
-    from lie_reduce.reduction._exact import vanishes_on_group
     for j, e in enumerate(exprs):
         for eta in subgroup.basis:
             if vanishes_on_group(right_derivative(e, group, eta), group) is False:

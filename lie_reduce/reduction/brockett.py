@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from lie_reduce.bridge import numeric_function
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.dynamics import ReducedSystem
 from lie_reduce.reduction.invariant_set import (RANK_TOL, NumericSet, null_columns,
@@ -128,7 +129,6 @@ def _rank(M: np.ndarray) -> int:
 def _input_ranks_near(point, base, reduced, values, count: int = 6,
                       radius: float = 1e-2) -> list:
     """The rank of the input fields (on the tangent space) at random points of B near r*."""
-    from lie_reduce.bridge import numeric_function
     coords = base.coordinates
     x0 = np.array([float(sp.N(x)) for x in point])
     fields = numeric_function([e for f in reduced.inputs.values() for e in f], coords, values)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
+import flint
 import sympy as sp
 
 from lie_reduce.reduction._exact import _is_opaque, solve_linear, vanishes_on_group
@@ -80,7 +81,6 @@ def _exponents(m: int, degree: int) -> list:
 def _support(exponents, r_points, values):
     """Indices of the monomials of the particular solution (free ones zero), or None when no
     polynomial of these monomials fits; decided modulo PRIME at generic parameter values."""
-    import flint
     opaque = {x for e in [*values, *(v for rv in r_points for v in rv)]
               for x in sp.preorder_traversal(e) if _is_opaque(x) and x.free_symbols}
     free = set().union(*(sp.sympify(v).free_symbols for v in values),

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from lie_reduce.bridge import numeric_function
 from lie_reduce.reduction.base_space import BaseSpace
 
 STABILITY_TOL = 1e-9
@@ -242,7 +243,6 @@ def _snap(x, system, coords) -> tuple:
 
 def _stationary(closed, coords, values, points) -> bool:
     """The closed loop vanishes (numerically) at each of ``points``."""
-    from lie_reduce.bridge import numeric_function
     if not points:
         return True
     field = numeric_function(list(closed), coords, values)
@@ -257,7 +257,6 @@ class NumericSet:
     """
 
     def __init__(self, system, coords):
-        from lie_reduce.bridge import numeric_function
         scaled = [P / _largest_coefficient(P, coords) for P in system]
         self.n, self.m = len(coords), len(scaled)
         self._f = numeric_function(scaled, coords)

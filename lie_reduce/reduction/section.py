@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
 from lie_reduce.reduction._exact import generic_value, group_symbols
@@ -235,7 +236,6 @@ def reconstruction(group, subgroup: Subgroup, base: BaseSpace, section: Section,
 def _residual_free(residuals, group, base, samples: int = 6, seed: int = 5) -> bool:
     """Whether every residual is zero, in floats, at r = pi(g) for random g (generic
     parameter values; points where it cannot be evaluated are skipped)."""
-    import numpy as np
     exprs = [x for res in residuals for x in res if x != 0]
     if not exprs:
         return True

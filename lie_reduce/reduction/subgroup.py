@@ -8,13 +8,17 @@ sum_k eta_k c_k vanishes on all of G (not only at the samples).
 """
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numpy as np
 import sympy as sp
 
+from lie_reduce.bridge import numeric_function
 from lie_reduce.reduction._exact import (group_symbols, normalise_vector, nullspace,
                                          rational_points, row_basis, vanishes_on_group)
+from lie_reduce.reduction.parameters import simplify_parameters
 
 
 @dataclass(frozen=True)
@@ -127,7 +131,6 @@ def _from_half_angles(vector, back: dict):
     """A twist in t = tan(x/2) written in sin(x), cos(x) again, in canonical form."""
     if not back:
         return vector
-    from lie_reduce.reduction.parameters import simplify_parameters
     return normalise_vector(sp.Matrix([simplify_parameters(x.xreplace(back)) for x in vector]))
 
 
@@ -146,8 +149,6 @@ def _atoms_as_symbols(exprs: list, group) -> tuple:
     that follows decides the rest. Returns the rewritten expressions and
     ``values(point, index, attempt) -> {symbol: Rational}``.
     """
-    import random
-
     group_syms = set(group_symbols(group)[0])
     found = sorted({a for e in exprs for a in e.atoms(*_TRANSCENDENTAL)
                     if a.free_symbols & group_syms}, key=sp.default_sort_key)
@@ -276,9 +277,6 @@ def finite_invariance_error(phi, group, subgroup: Subgroup, values: dict, sample
     The algebra is proven invariant infinitesimally; this checks the finite statement, with
     the spec's parameter values, as the thesis defines H in (5.2).
     """
-    import numpy as np
-
-    from lie_reduce.bridge import numeric_function
     symbols, _g = group_symbols(group)
     f = numeric_function([phi], symbols, values)
     basis = [numeric_function(list(b), [], values)() for b in subgroup.basis]

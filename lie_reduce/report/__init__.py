@@ -9,6 +9,10 @@ stage runs (a malformed one stops the run with nothing written); each page is th
 whole as soon as its spec is done, and the index last, so a long rebuild that is interrupted
 keeps the pages it finished.
 
+Layer: above studies (it runs every stage and study of a spec), below the command line. It
+may import studies and every layer below; it never imports ``__main__`` or the ``lie_reduce``
+facade.
+
 Example
 -------
 >>> import tempfile, lie_reduce
@@ -21,6 +25,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from lie_reduce._version import __version__
+from lie_reduce.errors import OutputError
+from lie_reduce.spec import load_spec
 
 __all__ = ["report", "ReportResult", "build_spec_report"]
 
@@ -37,7 +45,7 @@ class ReportResult:
 
 def build_spec_report(collected, *, runs=None, seed=0) -> tuple:
     """(html, section titles) for one :class:`~lie_reduce.report.collect.Collected`."""
-    from lie_reduce import __version__
+    # heavy (jinja2, matplotlib): loaded when a report is made, so ``import lie_reduce`` is not
     from lie_reduce.report.page import spec_page
     from lie_reduce.report.sections import SECTIONS
     sections = [s for s in (fn(collected) for fn in SECTIONS) if s is not None]
@@ -50,7 +58,6 @@ def build_spec_report(collected, *, runs=None, seed=0) -> tuple:
 
 def _index_row(c, titles, runs, seed) -> dict:
     """The page's row of the index: what it shows and how it was made."""
-    from lie_reduce import __version__
     return {"file": f"{c.name}.html", "name": c.name,
             "description": getattr(c.spec, "description", "") or "",
             "group": c.spec.group.name,
@@ -71,7 +78,6 @@ def _write(path: Path, text: str) -> None:
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        from lie_reduce.errors import OutputError
         raise OutputError(f"{path}: cannot write: {exc.strerror}") from None
 
 
@@ -90,7 +96,7 @@ def report(specs, out_dir, *, runs: int | None = None, seed: int = 0, progress=N
     studies : names of the studies to run (default: every study in each spec's ``study:``)
     timing_steps : steps timed for the generated controller's ns per step (0: no timing)
     """
-    from lie_reduce import __version__, load_spec
+    # heavy (every stage, the studies, jinja2): loaded when a report is made
     from lie_reduce.report.collect import collect
     from lie_reduce.report.page import index_page, index_rows
     if isinstance(specs, (str, os.PathLike)):

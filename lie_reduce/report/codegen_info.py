@@ -13,6 +13,10 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from lie_reduce.codegen import codegen
+from lie_reduce.codegen.config import CFLAGS
+from lie_reduce.codegen.loader import compiler
+
 __all__ = ["codegen_info", "api_declarations"]
 
 _DRIVER = r"""
@@ -61,9 +65,6 @@ def codegen_info(spec, design=None, reduction=None, timing_steps: int = 200_000)
     ``sizes`` (file -> bytes), ``lines`` (file -> lines), ``api`` (declarations) and
     ``ns_per_step`` (None when ``timing_steps`` is 0).
     """
-    from lie_reduce.codegen import codegen
-    from lie_reduce.codegen.config import CFLAGS
-    from lie_reduce.codegen.loader import compiler
     with tempfile.TemporaryDirectory(prefix="lie_reduce_report_cg_") as tmp:
         out_dir = Path(tmp) / "c"
         kwargs = {"design": design} if design is not None else (

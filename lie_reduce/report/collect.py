@@ -16,7 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
+from lie_reduce.codegen import has_design
+from lie_reduce.design import design as derive_design
 from lie_reduce.errors import LieReduceError
+from lie_reduce.mechanics import reduce
+from lie_reduce.report.codegen_info import codegen_info
+from lie_reduce.report.thesis import thesis_rows
+from lie_reduce.spec import load_spec
+from lie_reduce.studies import STUDIES, simulate
+from lie_reduce.studies.registry import DEFAULT_KINDS
 
 __all__ = ["StudyRun", "Collected", "collect", "study_kind"]
 
@@ -62,7 +70,6 @@ class Collected:
     def claims(self) -> list:
         """The "thesis against lie_reduce" rows of this run (compared once, after
         :func:`collect` has filled every stage; the section and the index row read them)."""
-        from lie_reduce.report.thesis import thesis_rows
         values = {str(s): float(v) for s, v in self.spec.parameter_values().items()}
         gain = ((self.reduce or {}).get("controller") or {}).get("gain")
         return thesis_rows(self.name, self.docs(), {"gain": gain, "values": values})
@@ -70,8 +77,6 @@ class Collected:
 
 def study_kind(name: str, entry) -> str:
     """The kind of study ``name`` (its ``kind:``, the registry's default, or the name)."""
-    from lie_reduce.simulation.registry import DEFAULT_KINDS
-    from lie_reduce.simulation.studies import STUDIES
     kind = entry.get("kind") if hasattr(entry, "get") else None
     if kind:
         return str(kind)
@@ -104,28 +109,25 @@ def collect(path, *, runs: int | None = None, seed: int = 0, progress=None,
     studies : names to run (default: every study of the spec's ``study:`` block)
     timing_steps : steps of the generated C controller timed for ns per step (0: no timing)
     """
-    import lie_reduce
-    from lie_reduce.codegen import has_design
     say = progress or (lambda message: None)
-    spec = lie_reduce.load_spec(path)
+    spec = load_spec(path)
     out = Collected(str(path), spec)
     say(f"{spec.name}: reduce")
     try:
-        out.reduction = _timed(out.seconds, "reduce", lie_reduce.reduce, spec)
+        out.reduction = _timed(out.seconds, "reduce", reduce, spec)
         out.reduce = out.reduction.to_json()
     except LieReduceError as exc:
         out.skipped["reduce"] = str(exc)
     if has_design(spec):
         say(f"{spec.name}: design (the regions of attraction take longest)")
         try:
-            out.design_obj = _timed(out.seconds, "design", lie_reduce.design, spec)
+            out.design_obj = _timed(out.seconds, "design", derive_design, spec)
             out.design = out.design_obj.to_json()
         except LieReduceError as exc:
             out.skipped["design"] = str(exc)
     else:
         out.skipped["design"] = "the spec has no 'output:' with a 'design:' block"
     say(f"{spec.name}: codegen")
-    from lie_reduce.report.codegen_info import codegen_info
     try:
         out.codegen = _timed(out.seconds, "codegen", codegen_info, spec, out.design_obj,
                              out.reduction, timing_steps)
@@ -144,7 +146,6 @@ def collect(path, *, runs: int | None = None, seed: int = 0, progress=None,
 
 
 def _run_study(path, name, entry, runs, seed, say, tmp: Path, seconds) -> StudyRun:
-    from lie_reduce.simulation import simulate
     kind = study_kind(name, entry)
     save = tmp / f"{name}.npz"
 

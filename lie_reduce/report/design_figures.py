@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from lie_reduce.bridge import numeric_function
+from lie_reduce.charts import ANGLE_COORDINATES
 from lie_reduce.report.figures import new_figure, render
 
 __all__ = ["roa_figure", "robust_figure", "closed_loop_figure"]
@@ -14,7 +16,6 @@ __all__ = ["roa_figure", "robust_figure", "closed_loop_figure"]
 def roa_figure(design_doc: dict):
     """The certified bounds (in s and in T s) inside the empirical ones, per coordinate:
     the largest offset from the task point q* alone, angles drawn in degrees."""
-    from lie_reduce.charts import ANGLE_COORDINATES
     roa = (design_doc or {}).get("region_of_attraction")
     if not roa or not roa.get("bounds"):
         return None
@@ -109,9 +110,7 @@ def closed_loop_figure(reduction, spec, horizon: float | None = None, start=None
     size set by the parameters' scale); ``horizon``: default 8 / the slowest rate at the
     stable equilibria (from ``reduce``, at most 5000). Returns None where there is no
     certified controller."""
-    from scipy.integrate import solve_ivp
-
-    from lie_reduce.bridge import numeric_function
+    from scipy.integrate import solve_ivp     # heavy: loaded on first use
     ctrl = reduction.controller
     if ctrl is None or not getattr(ctrl, "certified", False):
         return None

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from lie_reduce.report.figures import new_figure, render
+from lie_reduce.simulation.plant import start_pose, step
 
 __all__ = ["study_figures", "BY_KIND"]
 
@@ -27,7 +28,6 @@ def _replayed_angles(a, i):
     """Pitch and roll (deg) of run ``i`` replayed on the exact plant from its start with its
     saved inputs, or None if the replay does not reproduce the saved x (then nothing is
     drawn that the study did not itself produce)."""
-    from lie_reduce.simulation.plant import start_pose, step
     if not {"start", "u", "plant_kappa"} <= set(a):
         return None
     g = start_pose(*a["start"][i])

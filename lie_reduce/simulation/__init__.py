@@ -1,18 +1,21 @@
-"""The needle-steering hardware simulator and the Chapter 3 campaigns (issue 6).
+"""The plants and the loops the studies run: the needle on SE(3) and its hardware, in C and in
+Python (issue 6).
 
-``simulate(spec, study="grid", runs=None, seed=0, progress=None, save=None)`` runs a named
-study of the design's observer-based controller against the needle on SE(3) (stepped exactly
-by the exponential of (2.2) per sample) with the tip's x measured under uniform noise, and
-returns a :class:`StudyResult` (``to_json()``: study, runs, converged, diverged, nonfinite,
-converged_fraction, wall_s, ...). Studies: ``grid`` (10x10x10 starts x 10 noise repeats),
-``kappa`` (the grid with the controller's kappa 20 % above and below the plant's),
-``figure3_4`` (one open- and one closed-loop run from (-3 mm, 2 deg, 15 deg)).
+* :mod:`~lie_reduce.simulation.plant`: the needle in tissue, stepped exactly by the group
+  exponential of (2.2) per sample (numpy and CasADi);
+* :mod:`~lie_reduce.simulation.native`: the campaign loop in C -- the design's generated
+  controller, the generated plant and a threaded driver in one shared library;
+* :mod:`~lie_reduce.simulation.reference`: the same loop in Python, run by run;
+* :mod:`~lie_reduce.simulation.hardware`, :mod:`~lie_reduce.simulation.torsion`: the tip
+  tracker and the rotary stage (rate limit, torsional lag) and the dead-beat torsion
+  compensator;
+* :mod:`~lie_reduce.simulation.flip_loop`: one insertion with the coupled observer-controller
+  and bevel flips;
+* :mod:`~lie_reduce.simulation.rng`: the counter-based noise, the same in C and numpy.
 
-The loop runs in C (:mod:`~lie_reduce.simulation.native`: generated controller, generated
-plant, pthreads) or in Python (:mod:`~lie_reduce.simulation.reference`), with the same
-counter-based noise (:mod:`~lie_reduce.simulation.rng`).
+The studies that drive these loops (``lie-reduce simulate``) are in :mod:`lie_reduce.studies`.
+
+Layer: above codegen (its C loop compiles the generated controller), below studies. It may
+import codegen, the algorithm packages (observers, planning, kbvs), design and every layer
+below; it never imports studies, report or the ``lie_reduce`` facade.
 """
-from lie_reduce.simulation.campaign import StudyResult, load_design, simulate
-from lie_reduce.simulation.studies import STUDIES, Study, get_study
-
-__all__ = ["simulate", "StudyResult", "Study", "STUDIES", "get_study", "load_design"]

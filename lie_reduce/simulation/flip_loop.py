@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lie_reduce.groups import SE3
+from lie_reduce.observers.flip import flip_memory
 from lie_reduce.simulation import plant
 
 __all__ = ["ReferenceFlipController", "Insertion", "insert", "flip_angle"]
@@ -42,7 +43,6 @@ class ReferenceFlipController:
         return self.observer.step(memory, meas)
 
     def flip(self, memory):
-        from lie_reduce.observers.flip import flip_memory
         return flip_memory(self.observer, self.flip_map, memory)
 
     def estimate(self, memory) -> np.ndarray:

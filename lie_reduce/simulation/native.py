@@ -20,6 +20,9 @@ from string import Template
 import casadi
 import numpy as np
 
+from lie_reduce.codegen import codegen
+from lie_reduce.codegen.loader import compile_shared, compiler
+from lie_reduce.codegen.rewrite import cheapen
 from lie_reduce.simulation import rng
 from lie_reduce.simulation.hardware import Hardware
 from lie_reduce.simulation.plant import casadi_step
@@ -193,7 +196,6 @@ def cache_dir() -> Path:
 
 
 def _plant_sources(out: Path) -> dict:
-    from lie_reduce.codegen.rewrite import cheapen
     # the exponential's two branches share their square roots and sines once merged, and its
     # divisions by the same angle become one reciprocal (about a third of the loop's time)
     f = cheapen(casadi_step("lr_sim_plant"))
@@ -208,8 +210,6 @@ def _plant_sources(out: Path) -> dict:
 
 def build(design, observer: str | None = None, threads_hint: int = 2) -> "NativeCampaign":
     """Generate, compile (or find in the cache) and load the campaign library of ``design``."""
-    from lie_reduce.codegen import codegen
-    from lie_reduce.codegen.loader import compile_shared, compiler
     with tempfile.TemporaryDirectory(prefix="lie_reduce_sim_") as tmp:
         src = Path(tmp)
         result = codegen(None, src, design=design, observer=observer, serialise=False)

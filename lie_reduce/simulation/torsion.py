@@ -114,7 +114,7 @@ class TorsionCompensator:
 
     def _solve(self, angle, d, n):
         """Base angles b_0..b_{n-1} with t_n = angle and every turn <= max_turn, or None."""
-        from scipy.optimize import linprog
+        from scipy.optimize import linprog     # heavy: loaded on first use
         weights = np.array([(1 - d) * d ** (n - 1 - k) for k in range(n)])
         # turns T = E b + f: T_k = b_k - b_{k-1} (b_{-1} = 0), T_n = angle - b_{n-1}
         E = np.zeros((n + 1, n))

@@ -41,9 +41,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+from lie_reduce.design import cached  # noqa: E402
 from lie_reduce.design.reference import Memory, ReferenceController  # noqa: E402
-from lie_reduce.simulation import get_study, load_design, plant, rng, simulate  # noqa: E402
-from lie_reduce.simulation.studies import expand  # noqa: E402
+from lie_reduce.simulation import plant, rng  # noqa: E402
+from lie_reduce.studies import get_study, simulate  # noqa: E402
+from lie_reduce.studies.campaign_studies import expand  # noqa: E402
 
 
 def python_control_loop(design, kappa, length):
@@ -110,7 +112,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     t = time.perf_counter()
-    design = load_design(args.spec)
+    design = cached(args.spec)
     t_design = time.perf_counter() - t
     t = time.perf_counter()
     simulate(design, "grid", runs=10, seed=args.seed)        # codegen + compile (or cache)

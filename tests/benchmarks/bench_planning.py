@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from lie_reduce.planning import next_bevel, plan, read_scenario, trace  # noqa: E402
-from lie_reduce.planning.planner import _CACHE, occupancy  # noqa: E402
+from lie_reduce.planning.cache import _CACHE, occupancy  # noqa: E402
 from lie_reduce.planning.geometry import arc_end  # noqa: E402
 from lie_reduce.planning.roadmap import roadmap  # noqa: E402
 from lie_reduce.planning.shortest import search  # noqa: E402

@@ -12,10 +12,8 @@ Each returns a matplotlib figure and leaves saving (or embedding in a report) to
 
 Example
 -------
->>> from lie_reduce.kbvs.plots import extreme_trials
+>>> from lie_reduce.studies.kbvs_figures import extreme_trials
 >>> import numpy as np
-
-from lie_reduce.plotting import pyplot
 >>> from types import SimpleNamespace as T
 >>> extreme_trials([T(position_cm=np.array([3.0]), roll_deg=np.zeros(1)),
 ...                 T(position_cm=np.array([9.0]), roll_deg=np.zeros(1)),
@@ -103,7 +101,7 @@ def final_error_figure(result):
     """Per trial, the initial and final position error (and roll where the trials roll), on a
     log scale, with the thesis's mean (dashed) and mean +- std (band)."""
     plt = pyplot()
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import MaxNLocator     # heavy: matplotlib on first use
     kinds = [("position_cm", "position error (cm)")]
     if any(t.roll_deg[0] > 0 for t in result.trajectories):
         kinds.append(("roll_deg", "roll error (deg)"))

@@ -1,4 +1,5 @@
-"""The backstepping torque controller as generated C, on the reduce path's files and API.
+"""The backstepping torque controller of a mechanical spec (thesis 5.5.3) as generated C, on
+the reduce path's files and API.
 
 The measurement is the pose g (R row-major then p, as every reduce-path controller reads it),
 then the shape sigma and the shape velocities sigma_dot; the input is the torques in the order
@@ -44,7 +45,6 @@ TEMPLATES = (HEADER_TORQUE, SOURCE_POSE)
 
 def torque_functions(reduction, name: str | None = None) -> PoseFunctions:
     """``init`` and ``step`` of ``reduction``'s backstepping torque law (CasADi)."""
-    from lie_reduce.reduction import _gain_and_values
     spec = reduction.spec
     shape = reduction.shape
     if shape is None or shape.backstepping is None:
@@ -59,7 +59,7 @@ def torque_functions(reduction, name: str | None = None) -> PoseFunctions:
     meas = pose + tuple(model.shape) + tuple(model.shape_velocity)
     on_pose = dict(zip(reduction.base.coordinates, reduction.base.projection))
     torque = [sp.sympify(e).xreplace(on_pose) for e in shape.backstepping.torque]
-    _gain, values = _gain_and_values(spec)
+    _gain, values = spec.gain_and_values()
     law = casadi_function(f"{name}_tau", torque, meas, values)
     g = casadi.SX.sym("meas", len(meas))
     step = casadi.Function(f"{name}_{STATIC}_step", [g], [casadi.cse(law(g))], ["meas"],

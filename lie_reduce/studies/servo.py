@@ -16,7 +16,7 @@ Example
 from __future__ import annotations
 
 from lie_reduce.check import as_spec
-from lie_reduce.kbvs.runner import KbvsResult, run
+from lie_reduce.studies.kbvs import KbvsResult, run
 
 __all__ = ["servo"]
 

@@ -1,4 +1,11 @@
-"""``simulate(spec, study)``: run a named study of the design's controller on the needle plant."""
+"""``simulate(spec, study)``: run a named study of a spec; the needle campaigns of Chapter 3.
+
+A study of a kind in the registry (:mod:`~lie_reduce.studies.registry`) is handed to its
+runner; the others are the campaigns of 3.4 (kinds ``grid``, ``kappa``, ``single``,
+:mod:`~lie_reduce.studies.campaign_studies`): the design's observer-based controller against
+the needle on SE(3) in the C loop (:mod:`lie_reduce.simulation.native`) or the Python one
+(:mod:`lie_reduce.simulation.reference`), the same counter-based noise in both.
+"""
 from __future__ import annotations
 
 import os
@@ -7,14 +14,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from lie_reduce.simulation import native, reference
+from lie_reduce.codegen.loader import compiler
+from lie_reduce.design import cached
+from lie_reduce.design import design as derive_design
+from lie_reduce.design.reference import ReferenceController
 from lie_reduce.errors import SpecError
+from lie_reduce.simulation import native, reference
 from lie_reduce.simulation.hardware import Hardware, read_hardware
-from lie_reduce.simulation.registry import runner_for
-from lie_reduce.simulation.studies import Study, get_study, expand
+from lie_reduce.spec import load_spec, parse_spec
+from lie_reduce.studies.campaign_figures import plot_study
+from lie_reduce.studies.campaign_studies import Study, expand, get_study
+from lie_reduce.studies.registry import runner_for
 
-__all__ = ["simulate", "StudyResult", "load_design"]
+__all__ = ["simulate", "StudyResult", "variant_design", "scaled_design"]
 
 _DESIGNS: dict = {}
 _NATIVE: dict = {}
@@ -129,23 +143,6 @@ class StudyResult:
         return out
 
 
-def load_design(spec):
-    """``lie_reduce.design(spec)``, memoised for a path (by path and modification time)."""
-    import lie_reduce
-    if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
-        return spec
-    key = None
-    if isinstance(spec, (str, os.PathLike)) and Path(spec).is_file():
-        p = Path(spec).resolve()
-        key = (str(p), p.stat().st_mtime_ns)
-        if key in _DESIGNS:
-            return _DESIGNS[key]
-    design = lie_reduce.design(spec, regions=False)
-    if key is not None:
-        _DESIGNS[key] = design
-    return design
-
-
 def _kappa(design) -> float:
     for sym, value in design.values.items():
         if str(sym) == "kappa":
@@ -187,7 +184,7 @@ def simulate(spec, study: str | None = "grid", runs: int | None = None, seed: in
     if external is not None:
         run, task_spec, entry = external
         return run(task_spec, study, entry, runs=runs, seed=seed, progress=progress, save=save)
-    design = load_design(spec)
+    design = cached(spec)
     task_spec = design.reduction.spec
     try:
         st = get_study(study, task_spec.blocks.get("study"))
@@ -200,7 +197,6 @@ def simulate(spec, study: str | None = "grid", runs: int | None = None, seed: in
     table = expand(st, kappa, runs)
     sample = float(design.options.step)
     if backend == "auto":
-        from lie_reduce.codegen.loader import compiler
         try:
             compiler()
             backend = "c"
@@ -254,20 +250,18 @@ def simulate(spec, study: str | None = "grid", runs: int | None = None, seed: in
                             groups=np.array(table.groups), open_loop=table.open_loop,
                             run_index=table.run_index, seed=seed, study=st.name)
         result.saved = str(save)
-        from lie_reduce.simulation.figures import plot_study
         result.figure = str(plot_study(result, Path(save).with_suffix(".png")))
     return result
 
 
 def _task_spec(spec):
-    import lie_reduce
     if hasattr(spec, "discrete") and hasattr(spec, "linearization"):
         return spec.reduction.spec
     if hasattr(spec, "blocks"):
         return spec
     if isinstance(spec, (str, os.PathLike)) and Path(spec).is_file():
-        return lie_reduce.load_spec(spec)
-    return lie_reduce.parse_spec(str(spec))
+        return load_spec(spec)
+    return parse_spec(str(spec))
 
 
 def _first_study(spec) -> str:
@@ -291,7 +285,6 @@ def _runner(backend, design, observer=None):
     if backend == "c":
         lib = _native(design, observer)
         return lib.run
-    from lie_reduce.design.reference import ReferenceController
     controller = ReferenceController(design, observer)
 
     def run(rows, seed, length, hardware, threads, trajectories, sample):
@@ -302,9 +295,6 @@ def _runner(backend, design, observer=None):
 def variant_design(design, overrides: dict):
     """The design of the same spec with the ``design:`` fields in ``overrides`` replaced (a
     study's second design, e.g. the thesis's observer with its own poles); memoised."""
-    import yaml
-
-    import lie_reduce
     spec = design.reduction.spec
     key = ("variant", id(design), repr(sorted(overrides.items())))
     if key in _DESIGNS:
@@ -312,7 +302,7 @@ def variant_design(design, overrides: dict):
     doc = _spec_document(design)
     doc["design"] = {**dict(doc.get("design") or {}), **overrides}
     try:
-        variant = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False), regions=False)
+        variant = derive_design(yaml.safe_dump(doc, sort_keys=False), regions=False)
     except SpecError as exc:
         # the error is in the study's override, not in the spec's own design block
         raise SpecError(f"{exc.message} (in the study's design override)", file=spec.file,
@@ -324,7 +314,6 @@ def variant_design(design, overrides: dict):
 
 def _spec_document(design) -> dict:
     """The YAML document a design was made from (a variant's, or its spec file's)."""
-    import yaml
     if id(design) in _DOCUMENTS:
         return dict(_DOCUMENTS[id(design)][1])
     return yaml.safe_load(Path(design.reduction.spec.file).read_text(encoding="utf-8"))
@@ -333,9 +322,6 @@ def _spec_document(design) -> dict:
 def scaled_design(design, ratio: float):
     """The design of the same spec with its parameter ``kappa`` multiplied by ``ratio``
     (expressions in kappa, e.g. the poles, follow it); memoised."""
-    import yaml
-
-    import lie_reduce
     key = ("scaled", id(design), float(ratio))
     if key in _DESIGNS:
         return _DESIGNS[key][1]
@@ -348,6 +334,6 @@ def scaled_design(design, ratio: float):
         value = f"({value})*({ratio!r})"
     params["kappa"] = value
     doc["parameters"] = params
-    scaled = lie_reduce.design(yaml.safe_dump(doc, sort_keys=False), regions=False)
+    scaled = derive_design(yaml.safe_dump(doc, sort_keys=False), regions=False)
     _DESIGNS[key] = (design, scaled)
     return scaled

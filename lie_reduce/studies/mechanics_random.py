@@ -13,7 +13,7 @@ Example
 -------
 Skipped in the doctest run for its time (``tests/test_mechanics_loop.py`` runs the same):
 
->>> from lie_reduce.simulation import simulate
+>>> from lie_reduce.studies import simulate
 >>> result = simulate("derivations/diffdrive_circle.yaml", study="random", runs=2, seed=1)  # doctest: +SKIP
 >>> result.to_json()["converged"]  # doctest: +SKIP
 2
@@ -27,6 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from lie_reduce.errors import SpecError
+from lie_reduce.mechanics import reduce
+from lie_reduce.mechanics.plant import ConstrainedPlant, simulate_batch
+from lie_reduce.mechanics.reference import TorqueLaw
+from lie_reduce.plotting import pyplot
 
 DEFAULTS = {"runs": 100, "horizon": 40.0, "position_range": 3.0, "speed_range": 10.0,
             "tolerance": 1e-3, "samples_per_second": 10.0}
@@ -120,17 +124,14 @@ def initial_conditions(plant, options, rng):
 
 
 def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None, reduction=None):
-    """The ``mechanics_random`` study runner (registered in ``simulation.registry``).
+    """The ``mechanics_random`` study runner (registered in ``studies.registry``).
 
     ``reduction`` is ``lie_reduce.reduce(spec)`` if already computed. ``progress(done, total)``
     is called as the integration advances (runs done, counted in proportion to time reached).
     """
-    import lie_reduce
-    from lie_reduce.mechanics.plant import ConstrainedPlant, simulate_batch
-    from lie_reduce.mechanics.reference import TorqueLaw
     options = _options(spec, name, entry, runs)
     t0 = time.perf_counter()
-    reduction = reduction or lie_reduce.reduce(spec)
+    reduction = reduction or reduce(spec)
     law = TorqueLaw(reduction)
     plant = ConstrainedPlant(spec)
     rng = np.random.default_rng(seed)
@@ -174,7 +175,6 @@ def run(spec, name, entry, *, runs=None, seed=0, progress=None, save=None, reduc
 
 def _plot(path, times, q, V, plant, result) -> None:
     """Paths in the first two chart coordinates and V(t) on a log scale, all runs."""
-    from lie_reduce.plotting import pyplot
     plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5))
     for i in range(len(q)):

@@ -32,13 +32,25 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
+from lie_reduce.check import as_spec
+from lie_reduce.codegen.observer import compiled_observer
 from lie_reduce.errors import SpecError, reject_unknown
-from lie_reduce.observers.options import constant
+from lie_reduce.observers.coupled import coupled_observer
+from lie_reduce.observers.flip import measurement_function, read_flip
+from lie_reduce.observers.system import SampledSystem
+from lie_reduce.planning import PlanError, plan, read_scenario
+from lie_reduce.planning.plots import plot_plan, save_plan_figure
+from lie_reduce.plotting import pyplot
+from lie_reduce.simulation.flip_loop import flip_angle, insert
+from lie_reduce.simulation.hardware import read_hardware
+from lie_reduce.simulation.torsion import TorsionCompensator
+from lie_reduce.spec import constant
+from lie_reduce.studies.asymptotic import ChartInverse
 
 __all__ = ["IntegratedResult", "run_integrated", "run_open_loop", "FIELDS"]
 
@@ -110,8 +122,6 @@ class IntegratedResult:
         """``[(caption, matplotlib figure)]`` for the report: Figure 4.5 (the plan, the
         executed paths of the first runs as a dot per mm, obstacles and target) and each run's
         distance from the plane along the insertion, where the open loop loses the target."""
-        from lie_reduce.planning.plots import plot_plan
-        from lie_reduce.plotting import pyplot
         plt = pyplot()
         d = self.to_json()
         shown = min(self.settings.get("plotted_runs", 5), self.runs)
@@ -173,15 +183,6 @@ class _Context:
     """What every run of a study shares: observer, flip, scenario, hardware, first plan."""
 
     def __init__(self, spec, name, entry, kind):
-        from lie_reduce.check import as_spec
-        from lie_reduce.codegen.observer import compiled_observer
-        from lie_reduce.observers.asymptotic_study import ChartInverse
-        from lie_reduce.observers.coupled import coupled_observer
-        from lie_reduce.observers.flip import measurement_function, read_flip
-        from lie_reduce.planning import plan, read_scenario
-        from lie_reduce.simulation.flip_loop import flip_angle
-        from lie_reduce.simulation.hardware import read_hardware
-        from lie_reduce.simulation.torsion import TorsionCompensator
         spec = as_spec(spec)
         self.spec, self.name, self.kind = spec, name, kind
         self.settings = _settings(spec, name, entry)
@@ -192,7 +193,6 @@ class _Context:
                             file=spec.file, field="flip")
         self.scenario = read_scenario(spec)
         self.method = self.settings["method"] or self.scenario.method
-        from dataclasses import replace
         c = self.scenario.clearance
         self.fallbacks = [self.scenario] + [replace(self.scenario, clearance=c * f)
                                             for f in (0.5, 1 / 6) if c * f > 0]
@@ -204,7 +204,6 @@ class _Context:
         self.stage = self.hardware.rotary_stage
         self.step = obs.step_size
         self.compensator = TorsionCompensator(self.stage, self.step)
-        from lie_reduce.observers.system import SampledSystem
         system = SampledSystem.from_spec(spec, self.step)
         spin = system.twists[system.inputs.index(obs.design.input_name)]
         self.angle = flip_angle(self.flip, spec.group, spin)
@@ -231,7 +230,7 @@ class _Context:
         i = self.index
         q[i["x"]], q[i["y"]], q[i["z"]] = x0, sc.start[0], sc.start[1]
         q[i["alpha"]], q[i["beta"]], q[i["gamma"]] = sc.start[2], pitch, roll + mode * self.angle
-        return np.asarray(self.obs._chart_pose_np(*q), dtype=float).ravel(), kappa, mode
+        return np.asarray(self.obs.chart_pose_np(*q), dtype=float).ravel(), kappa, mode
 
 
 def _closest(plan, scenario) -> int:
@@ -275,7 +274,6 @@ class _Planner:
                 float((true[i["alpha"]] + math.pi) % (2 * math.pi) - math.pi))
 
     def __call__(self, k, estimate, mode, _g):
-        from lie_reduce.planning import PlanError, plan
         ctx = self.ctx
         bevel = 1 if mode == 0 else -1         # the design's bevel (task gamma = 0) is +1
         if self.replan and k > 0 and k % self.every == 0:
@@ -301,7 +299,6 @@ class _Planner:
 
 
 def _run(spec, name, entry, kind, runs, seed, progress, save):
-    from lie_reduce.simulation.flip_loop import insert
     t0 = time.perf_counter()
     ctx = _Context(spec, name, entry, kind)
     n = int(runs or ctx.settings["runs"])
@@ -355,7 +352,6 @@ def run_open_loop(spec, name, entry, *, runs=None, seed=0, progress=None, save=N
 
 def _save(result, save) -> list:
     """``F.npz`` (true paths, NaN-padded, and the initial plan) and ``F.png`` (Figure 4.5)."""
-    from lie_reduce.planning.plots import save_plan_figure
     path = Path(save)
     written = []
     if path.suffix.lower() != ".png":

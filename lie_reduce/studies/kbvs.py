@@ -12,11 +12,11 @@
 from the Jacobians, as (6.4) and (6.7) are written; the seed (``--seed``) fixes the starts and the pixel noise. With
 ``--save F.npz`` the trajectories are written there and the figure of the Lyapunov functions
 and errors against time (as Figures 6.3 to 6.11) next to it as ``F.png``. The result's
-``figures()`` draws the thesis's figures for a report (:mod:`lie_reduce.kbvs.plots`).
+``figures()`` draws the thesis's figures for a report (:mod:`lie_reduce.studies.kbvs_figures`).
 
 Example
 -------
->>> from lie_reduce.kbvs.runner import summarise
+>>> from lie_reduce.studies.kbvs import summarise
 >>> summarise([1.0, 3.0])
 {'mean': 2.0, 'std': 1.0}
 """
@@ -30,7 +30,8 @@ import numpy as np
 
 from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.kbvs.experiment import Servo, jacobian_mode, read_experiment, start_pose
-from lie_reduce.kbvs.plots import extreme_trials
+from lie_reduce.studies.kbvs_figures import (convergence_figure, extreme_trials,
+                                             final_error_figure, image_figure, plot_trials)
 
 __all__ = ["run", "KbvsResult", "summarise"]
 
@@ -97,7 +98,6 @@ class KbvsResult:
         functions and errors over the frames (as Figures 6.3, 6.5, 6.7, 6.9, 6.11), every
         trial's final error beside the thesis's, and the goal and difference images of the
         trial that started farthest (as Figures 6.2, 6.4, 6.6, 6.8, 6.10)."""
-        from lie_reduce.kbvs.plots import convergence_figure, final_error_figure, image_figure
         if not self.trajectories:
             return []
         doc = self.to_json()
@@ -187,7 +187,6 @@ def _images(servo: Servo, trajectory, seed: int, index: int) -> dict:
 
 
 def _save(result: KbvsResult, path: Path) -> dict:
-    from lie_reduce.kbvs.plots import plot_trials
     arrays = {f"{k}_image": v for k, v in result.images.items()}
     for i, t in enumerate(result.trajectories):
         arrays[f"trial{i}_position_cm"] = t.position_cm

@@ -23,12 +23,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.observers.deadbeat import (cumulative, estimate_initial_rotation,
                                            geodesic_angle, translations)
-from lie_reduce.observers.options import constant
 from lie_reduce.observers.system import SampledSystem, counter_uniform
+from lie_reduce.spec import constant
+from lie_reduce.studies.observer_figures import figure_4_1
 
 __all__ = ["DeadbeatResult", "run_deadbeat", "random_rotations"]
 
@@ -76,7 +78,6 @@ def random_rotations(seed: int, count: int) -> np.ndarray:
     a, b, c = u[:, 0], 2 * np.pi * u[:, 1], 2 * np.pi * u[:, 2]
     qx, qy = np.sqrt(1 - a) * np.sin(b), np.sqrt(1 - a) * np.cos(b)
     qz, qw = np.sqrt(a) * np.sin(c), np.sqrt(a) * np.cos(c)
-    from scipy.spatial.transform import Rotation
     return Rotation.from_quat(np.stack([qx, qy, qz, qw], axis=1)).as_matrix()
 
 
@@ -153,7 +154,6 @@ def run_deadbeat(spec, name, entry, *, runs=None, seed=0, progress=None, save=No
 
 def _save(result: DeadbeatResult, save) -> list:
     """The figure at ``save`` (.png/.pdf/.svg), or the data there (.npz) and the figure beside."""
-    from lie_reduce.observers.plots import figure_4_1
     path = Path(save)
     written = []
     if path.suffix.lower() not in (".png", ".pdf", ".svg"):

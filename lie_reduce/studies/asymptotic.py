@@ -27,9 +27,13 @@ from pathlib import Path
 import casadi
 import numpy as np
 
+from lie_reduce.bridge import numeric_function
+from lie_reduce.codegen.observer import compiled_observer
 from lie_reduce.errors import SpecError, reject_unknown
-from lie_reduce.observers.options import constant
+from lie_reduce.observers.coupled import coupled_observer
 from lie_reduce.observers.system import SampledSystem, counter_uniform
+from lie_reduce.spec import constant
+from lie_reduce.studies.observer_figures import figure_asymptotic
 
 __all__ = ["AsymptoticResult", "run_asymptotic", "run_generated", "closed_loop",
            "ChartInverse", "SETTLE_TOLERANCE"]
@@ -59,18 +63,12 @@ class ChartInverse:
         return q
 
 
-def _angular(spec) -> tuple:
-    from lie_reduce.observers.immersion import _only_through_trig
-    g = spec.chart.element()
-    return tuple(all(_only_through_trig(e, a) for e in g) for a in spec.chart.symbols())
-
-
 def _settings(spec, name, entry, observer):
     entry = dict(entry or {})
     where = f"study.{name}"
     reject_unknown(entry, FIELDS, file=spec.file, field=where)
     coords = observer.immersion.coordinates
-    angular = _angular(spec)
+    angular = spec.chart.angular()
     start = [constant(spec, v, f"{where}.start.{i}") for i, v in
              enumerate(entry.get("start", [0] * len(coords)))]
     if len(start) != len(coords):
@@ -205,19 +203,16 @@ def _wrap(err, angular):
 
 
 def _prepare(spec, name, entry):
-    from lie_reduce.observers.coupled import coupled_observer
     obs = coupled_observer(spec)
     settings = _settings(spec, name, entry, obs)
     system = SampledSystem.from_spec(spec, obs.step_size)
     chart = ChartInverse(obs)
-    from lie_reduce.bridge import numeric_function
     measured_np = numeric_function(list(obs.immersion.measurement), list(spec.chart.symbols()),
                                    obs.design.values)
     return obs, settings, system, chart, (lambda q: np.asarray(measured_np(*q), dtype=float))
 
 
 def _save(result, save):
-    from lie_reduce.observers.plots import figure_asymptotic
     path = Path(save)
     written = []
     if path.suffix.lower() not in (".png", ".pdf", ".svg"):
@@ -234,7 +229,7 @@ def run_asymptotic(spec, name, entry, *, runs=None, seed=0, progress=None, save=
     obs, (start, offset, length, noise, seeds, window, angular), system, chart, measured = \
         _prepare(spec, name, entry)
     seeds = int(runs or seeds)
-    g0 = obs._chart_pose_np(*start)
+    g0 = obs.chart_pose_np(*start)
     errors, flags = [], 0
     for s in range(seeds):
         truth, _poses, _u, est, f = closed_loop(obs, system, chart, g0, start, offset, length,
@@ -253,13 +248,12 @@ def run_asymptotic(spec, name, entry, *, runs=None, seed=0, progress=None, save=
 
 def run_generated(spec, name, entry, *, runs=None, seed=0, progress=None, save=None):
     """Kind ``generated``: the generated C observer-controller in the loop beside Python."""
-    from lie_reduce.codegen.observer import compiled_observer
     t0 = time.perf_counter()
     obs, (start, offset, length, noise, seeds, window, angular), system, chart, measured = \
         _prepare(spec, name, entry)
     seeds = int(runs or seeds)
     compiled = compiled_observer(obs)
-    g0 = obs._chart_pose_np(*start)
+    g0 = obs.chart_pose_np(*start)
     errors, du, dpose, flags = [], 0.0, 0.0, 0
     for s in range(seeds):
         truth, poses_c, u_c, _e, f = closed_loop(compiled, system, chart, g0, start, offset,

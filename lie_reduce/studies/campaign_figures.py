@@ -6,7 +6,7 @@
   histogram of |x| at the end (the converged fraction in the legend).
 
 >>> import numpy as np
->>> from lie_reduce.simulation.figures import band_statistics
+>>> from lie_reduce.studies.campaign_figures import band_statistics
 >>> lo, med, hi = band_statistics(np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 5.0]]), (0, 100))
 >>> med.tolist(), lo.tolist(), hi.tolist()
 ([2.0, 3.0], [0.0, 1.0], [4.0, 5.0])
@@ -16,6 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
+from lie_reduce.plotting import pyplot
 
 __all__ = ["plot_study", "band_statistics"]
 
@@ -27,9 +29,8 @@ def band_statistics(values: np.ndarray, percentiles: tuple) -> tuple:
 
 
 def plot_study(result, path) -> Path:
-    """Write the figure of a :class:`~lie_reduce.simulation.StudyResult` that kept its
+    """Write the figure of a :class:`~lie_reduce.studies.campaign.StudyResult` that kept its
     trajectories (``save=``) to ``path`` (PNG); returns the path."""
-    from lie_reduce.plotting import pyplot
     plt = pyplot()
 
     path = Path(path)

@@ -17,7 +17,7 @@ final error against the value. With ``--save F.npz`` the figure is written as ``
 
 Example
 -------
->>> from lie_reduce.kbvs.studies import default_offsets
+>>> from lie_reduce.studies.kbvs_grids import default_offsets
 >>> default_offsets(("vx", "wz"))
 {'vx': [2.0, 4.0, 8.0, 12.0, 16.0], 'wz': [5.0, 10.0, 20.0, 30.0, 45.0]}
 """
@@ -32,7 +32,8 @@ import numpy as np
 from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.kbvs.experiment import Servo, read_experiment, start_pose
 from lie_reduce.kbvs.motion import DOFS, TRANSLATIONS
-from lie_reduce.kbvs.runner import KbvsResult
+from lie_reduce.plotting import pyplot
+from lie_reduce.studies.kbvs import KbvsResult
 
 __all__ = ["run_domain", "run_sweep", "default_offsets", "GridResult", "grid_figure"]
 
@@ -177,7 +178,6 @@ def run_sweep(spec, name, entry, *, runs=None, seed=0, progress=None, save=None)
 def grid_figure(result: GridResult):
     """Success rate, mean frames to stop and mean final position error against the values,
     one line per DOF (domain) or one line (sweep)."""
-    from lie_reduce.plotting import pyplot
     plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
     for label in dict.fromkeys(c["label"] for c in result.cells):
@@ -198,7 +198,6 @@ def grid_figure(result: GridResult):
 
 
 def _save_grid(result: GridResult, path: Path) -> dict:
-    from lie_reduce.plotting import pyplot
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {}
     for label in dict.fromkeys(c["label"] for c in result.cells):
