@@ -74,7 +74,10 @@ class BaseSpace:
             # a denominator of the parameters alone (1/sqrt(m**2 + 1)): reduce the numerator
             plain, den = sp.fraction(sp.together(plain))
             plain = sp.expand(plain)
-        return sp.reduced(plain, list(self._groebner(reverse, atoms)), *gens)[1] / den
+        # the division must use the basis's own order: a grevlex basis divided in lex order
+        # leaves remainders that are not unique, and vanishes() could miss a zero on B
+        basis = list(self._groebner(reverse, atoms))
+        return sp.reduced(plain, basis, *gens, order="grevlex")[1] / den
 
     def vanishes(self, expr) -> bool:
         """Whether a rational function of r is zero on B (its numerator reduces to 0)."""

@@ -23,6 +23,8 @@ from lie_reduce.reduction.brockett import brockett_notes, short_number
 from lie_reduce.reduction.invariant_set import (InvariantSet, classify, describe_set,
                                                 drop_redundant, task_points)
 from lie_reduce.reduction.dynamics import ReducedSystem
+from lie_reduce.reduction.fractions import NOT_RATIONAL
+from lie_reduce.reduction.quotient_ring import CoordinateRing
 
 @dataclass(frozen=True)
 class Controller:
@@ -119,18 +121,44 @@ def design_controller(base: BaseSpace, reduced: ReducedSystem, phi_B, gain: sp.S
 
 def _lasalle_polynomials(base, reduced, a, Ls) -> list:
     """Polynomials cutting out the largest invariant set in E = {L_i = 0}: the L_i and their
-    derivatives along the closed loop (u = -a on E) vanish."""
+    derivatives along the closed loop (u = -a on E) vanish.
+
+    The derivatives are taken in B's coordinate ring (sympy's sparse polynomials, reduced by
+    the constraints as they are formed): on Expr they cost tens of seconds on SE(3).
+    Rational rates or fields (a task with a norm in a quotient) keep the Expr path.
+    """
     coords = base.coordinates
-    on_E = reduced.field({n: -ai for n, ai in zip(reduced.inputs, a)})   # u = -a on E
+    on_E = list(reduced.field({n: -ai for n, ai in zip(reduced.inputs, a)}))   # u = -a on E
     polys = [L for L in Ls if not base.vanishes(L)]
+    try:
+        ring = CoordinateRing(base, on_E + polys)
+        field = [ring.of(f) for f in on_E]
+        frontier = [ring.of(P) for P in polys]
+    except (sp.PolynomialError, *NOT_RATIONAL):
+        return _lasalle_polynomials_expr(base, on_E, polys)
+    for _ in range(len(coords)):
+        frontier = [ring.normal_form(sum((P.diff(x) * f for x, f in zip(ring.gens, field)),
+                                         ring.ring.zero)) for P in frontier]
+        frontier = [P for P in frontier if P]
+        exprs = [ring.expr(P) for P in frontier]
+        if any(len(sp.Add.make_args(P)) > MAX_LASALLE_TERMS for P in exprs):
+            # each derivative squares the size; the equations so far cut out a superset of
+            # the invariant set, which is still where LaSalle says trajectories converge
+            break
+        polys += exprs
+    return polys
+
+
+def _lasalle_polynomials_expr(base, on_E, polys) -> list:
+    """:func:`_lasalle_polynomials` on Expr (any rational rates)."""
+    coords = base.coordinates
+    polys = list(polys)
     frontier = list(polys)
     for _ in range(len(coords)):
         frontier = [base.normal_form(lie_derivative(P, on_E, coords)) for P in frontier]
         frontier = [P for P in frontier if P != 0]
         if any(len(sp.Add.make_args(P)) > MAX_LASALLE_TERMS for P in frontier):
-            # each derivative squares the size; the equations so far cut out a superset of
-            # the invariant set, which is still where LaSalle says trajectories converge
-            break
+            break               # as above
         polys += frontier
     return polys
 
