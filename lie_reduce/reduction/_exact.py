@@ -217,9 +217,31 @@ def nullspace(matrix: sp.Matrix) -> list:
         found = _nullspace_by_structure(matrix)
         if found is not None:
             return [normalise_vector(v) for v in found]
+    else:
+        return _rational_nullspace(matrix)
     dm, back = _domain_matrix(matrix)
     ns = _back(dm.nullspace().to_Matrix(), back)
     return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
+
+
+def _rational_nullspace(matrix: sp.Matrix) -> list:
+    """The null space of a rational matrix from python-flint's reduced row echelon form: one
+    vector per free column (1 there, minus the column's RREF entries at the pivots), the
+    basis DomainMatrix.nullspace gives, several times faster on sampled systems."""
+    rows, cols = matrix.shape
+    M = flint.fmpq_mat(rows, cols, [flint.fmpq(int(x.p), int(x.q)) for x in matrix])
+    rref, rank = M.rref()
+    pivots = [next(j for j in range(cols) if rref[i, j] != 0) for i in range(rank)]
+    out = []
+    for j in (c for c in range(cols) if c not in set(pivots)):
+        v = [sp.Integer(0)] * cols
+        v[j] = sp.Integer(1)
+        for i, col in enumerate(pivots):
+            x = rref[i, j]
+            if x != 0:
+                v[col] = -sp.Rational(int(x.p), int(x.q))
+        out.append(normalise_vector(sp.Matrix(v)))
+    return out
 
 
 #: a Mersenne prime: ranks and reduced row echelon forms of generic specialisations
@@ -280,15 +302,8 @@ def _nullspace_by_structure(matrix: sp.Matrix):
 
 
 def sparse_nullspace(entries: dict, shape: tuple) -> list:
-    """``nullspace`` of the matrix given as {(row, col): value}, built sparse over QQ when
-    every value is rational (the formal invariants of a parameter-free subgroup)."""
+    """``nullspace`` of the matrix given as {(row, col): value}."""
     values = [sp.sympify(v) for v in entries.values()]
-    if all(v.is_Rational for v in values):
-        rows: dict = {}
-        for (i, j), v in zip(entries, values):
-            rows.setdefault(i, {})[j] = QQ(int(v.p), int(v.q))
-        ns = DomainMatrix(rows, shape, QQ).nullspace().to_Matrix()
-        return [normalise_vector(ns[i, :].T) for i in range(ns.rows)]
     M = sp.zeros(*shape)
     for (i, j), v in zip(entries, values):
         M[i, j] = v

@@ -84,13 +84,25 @@ def monomial_products(exprs: list, degree: int) -> list:
 PRIME = 2 ** 61 - 1
 
 
-def modular_values(values: list) -> list:
-    """Rational sample values as residues modulo PRIME."""
+def modular_values(values: list, prime: int = PRIME) -> list:
+    """Rational sample values as residues modulo ``prime``."""
     out = []
     for x in values:
         x = sp.Rational(x)
-        out.append(int(x.p) % PRIME * pow(int(x.q), -1, PRIME) % PRIME)
+        out.append(int(x.p) % prime * pow(int(x.q), -1, prime) % prime)
     return out
+
+
+#: a prime below 2**31: products of two residues fit in int64 (numpy's fast first tests)
+SMALL_PRIME = 2 ** 31 - 1
+
+
+def array_rank(matrix, prime: int = SMALL_PRIME) -> int:
+    """Rank over GF(prime) of an integer numpy matrix of residues."""
+    rows, cols = matrix.shape
+    if rows == 0 or cols == 0:
+        return 0
+    return flint.nmod_mat(rows, cols, matrix.ravel().tolist(), prime).rank()
 
 
 def modular_rank(columns: list) -> int:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
 from lie_reduce.errors import SpecError
@@ -18,8 +19,9 @@ from lie_reduce.reduction._exact import (group_symbols, nullspace, rank, sparse_
                                          vanishes_on_group)
 from lie_reduce.reduction.parameters import (atoms_symbols, parameter_atoms,
                                              parameter_relations, plain_atoms)
-from lie_reduce.reduction._sampled import (PRIME, SamplePoints, independent_subset,
-                                           modular_rank, modular_values, monomial_products)
+from lie_reduce.reduction._sampled import (PRIME, SMALL_PRIME, SamplePoints, array_rank,
+                                           independent_subset, modular_rank, modular_values,
+                                           monomial_products)
 from lie_reduce.reduction.subgroup import (Subgroup, _velocity, left_derivative,
                                            right_derivative)
 
@@ -219,13 +221,26 @@ def _prune(invariants: list, target: int, group, parameters) -> list:
     # values at the samples, computed once and reduced modulo a large prime: products of
     # invariants are then products of residues, and ranks are exact over GF(p) (equal to
     # the rational ranks unless p divides a minor: a decision, proven later anyway)
-    values = {id(e): modular_values(samples.values(e)) for e in kept}
+    exact = {id(e): samples.values(e) for e in kept}
+    values = {i: modular_values(vals) for i, vals in exact.items()}
     ones = [1] * len(samples.points)
+    # a first test with numpy modulo a 31-bit prime (products fit in int64), ten times faster
+    # than lists of 61-bit residues; only its "in the products" answers, which drop an
+    # invariant, are confirmed modulo the large prime
+    small = {i: np.array(modular_values(vals, SMALL_PRIME), dtype=np.int64)
+             for i, vals in exact.items()}
 
     def in_products(e, pool) -> bool:
-        others = [values[id(o)] for o in pool if o is not e]
-        columns = [ones] + others + [[a * b % PRIME for a, b in zip(x, y)]
-                                     for i, x in enumerate(others) for y in others[i:]]
+        others = np.stack([np.ones(len(ones), dtype=np.int64)]
+                          + [small[id(o)] for o in pool if o is not e], axis=1)
+        i, j = np.triu_indices(others.shape[1] - 1)
+        columns = np.hstack([others, others[:, 1 + i] * others[:, 1 + j] % SMALL_PRIME])
+        if (array_rank(np.hstack([columns, small[id(e)][:, None]]), SMALL_PRIME)
+                > array_rank(columns, SMALL_PRIME)):
+            return False
+        residues = [values[id(o)] for o in pool if o is not e]
+        columns = [ones] + residues + [[a * b % PRIME for a, b in zip(x, y)]
+                                       for i, x in enumerate(residues) for y in residues[i:]]
         return modular_rank(columns + [values[id(e)]]) == modular_rank(columns)
 
     def removable(pool) -> list:
@@ -249,7 +264,11 @@ def find_constraints(projection, coords, parameters, group, degree: int = 2) -> 
     monos = [sp.Integer(1)] + monomial_products(list(coords), degree)
     samples = SamplePoints.make(group, (), len(monos) + 8, seed=3)
     subs = [dict(zip(coords, [e.xreplace(pt) for e in projection])) for pt in samples.points]
-    M = sp.Matrix([[mono.xreplace(s) for mono in monos] for s in subs])
+    powers = [mono.as_powers_dict() for mono in monos]
+    # products of the values (rational, or with the parameters) rather than an xreplace per
+    # monomial and point
+    M = sp.Matrix([[sp.Mul(*[s[x] ** k for x, k in pw.items() if x in s]) for pw in powers]
+                   for s in subs])
     relations = [sp.expand(sum(c * mono for c, mono in zip(v, monos))) for v in nullspace(M)]
     # r1**2 + r2**2 - 1 rather than a multiple of it, or a form with sin(a)**2 + cos(a)**2
     return tuple(_tidy_relation(e, coords) for e in relations)
