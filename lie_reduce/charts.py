@@ -54,7 +54,24 @@ def _homogeneous(rotation, translation):
 class Chart:
     """A named chart on one group: coordinates and the map q -> g(q) (sympy).
 
-    ``domain`` says in words where the chart is a diffeomorphism, for reports.
+    Attributes
+    ----------
+    name : str
+        The chart's name in a spec's ``chart:`` (``"zyx_fixed"``, ``"planar"``, ``"angle"``).
+    group : str
+        The group it is a chart of, ``"SE3"``, ``"SO3"``, ``"SE2"`` or ``"SO2"``.
+    coordinates : tuple of str
+        The coordinate names, in order.
+    build : callable
+        ``build(*coordinates)`` -> the sympy matrix g(q).
+    domain : str
+        Where the chart is a diffeomorphism, in words, for reports.
+
+    Examples
+    --------
+    >>> chart = get_chart("angle", "SO2")
+    >>> chart.coordinates, chart.domain
+    (('theta',), 'theta mod 2 pi')
     """
 
     name: str
@@ -64,11 +81,36 @@ class Chart:
     domain: str
 
     def symbols(self) -> tuple:
-        """The coordinates as real sympy symbols, in order."""
+        """The coordinates as real sympy symbols, in order.
+
+        Returns
+        -------
+        tuple of sympy.Symbol
+            One real symbol per name of :attr:`coordinates`.
+
+        Examples
+        --------
+        >>> get_chart("planar", "SE2").symbols()
+        (x, y, theta)
+        """
         return tuple(sp.Symbol(c, real=True) for c in self.coordinates)
 
     def element(self) -> sp.Matrix:
-        """The group element g(q) as a homogeneous (or rotation) matrix in the coordinates."""
+        """The group element g(q) as a homogeneous (or rotation) matrix in the coordinates.
+
+        Returns
+        -------
+        sympy.Matrix
+            g(q), in the symbols of :meth:`symbols`.
+
+        Examples
+        --------
+        >>> get_chart("planar", "SE2").element()
+        Matrix([
+        [cos(theta), -sin(theta), x],
+        [sin(theta),  cos(theta), y],
+        [         0,           0, 1]])
+        """
         return self.build(*self.symbols())
 
 
@@ -99,7 +141,34 @@ ANGLE_COORDINATES = frozenset(c for chart in CHARTS.values() for c in chart.coor
 
 
 def get_chart(name: str, group: str) -> Chart:
-    """The chart ``name`` on ``group``; ``SpecError`` naming the charts that fit otherwise."""
+    """The chart ``name`` on ``group``.
+
+    Parameters
+    ----------
+    name : str
+        A chart name, as in a spec's ``chart:``.
+    group : str
+        The spec's group name, ``"SE3"``, ``"SO3"``, ``"SE2"`` or ``"SO2"``.
+
+    Returns
+    -------
+    Chart
+        The chart.
+
+    Raises
+    ------
+    SpecError
+        For an unknown name or one that is not a chart of ``group``, naming those that are.
+
+    Examples
+    --------
+    >>> get_chart("zyx_fixed", "SO3").coordinates
+    ('alpha', 'beta', 'gamma')
+    >>> get_chart("planar", "SO3")
+    Traceback (most recent call last):
+    ...
+    lie_reduce.errors.SpecError: chart: chart 'planar' is for SE2, not SO3 (charts on SO3: ...)
+    """
     chart = CHARTS.get((name, group))
     if chart is not None:
         return chart

@@ -83,6 +83,23 @@ class Expression:
     """A checked expression: its text, its shape, and the names it uses.
 
     Build one with :func:`parse_expression`; evaluate it with :meth:`evaluate`.
+
+    Attributes
+    ----------
+    text : str
+        The expression as parsed (stripped; line breaks joined by spaces).
+    shape : tuple
+        ``()`` for a scalar, ``(rows, cols)`` otherwise.
+    names : frozenset of str
+        The known names the expression uses.
+    tree : ast.Expression
+        The checked syntax tree that :meth:`evaluate` interprets.
+
+    Examples
+    --------
+    >>> e = parse_expression("x * y + 1", {"x": (), "y": (), "z": ()})
+    >>> e.shape, sorted(e.names)
+    ((), ['x', 'y'])
     """
 
     text: str
@@ -93,6 +110,26 @@ class Expression:
     def evaluate(self, algebra, env: Mapping[str, Any]):
         """Evaluate in ``algebra`` with ``env`` mapping every used name to a value.
 
+        Parameters
+        ----------
+        algebra : SympyAlgebra, CasadiAlgebra or ShapeAlgebra
+            What the operators mean (from :mod:`lie_reduce._algebras`).
+        env : mapping
+            Name -> value for every name in :attr:`names`: numbers, or matrices and symbols
+            of the algebra.
+
+        Returns
+        -------
+        object
+            The value in that algebra: a sympy expression or matrix, a CasADi SX, or a shape.
+
+        Raises
+        ------
+        ExpressionError
+            When ``env`` lacks a name the expression uses.
+
+        Examples
+        --------
         >>> import sympy as sp
         >>> e = parse_expression("dot(a, a)", {"a": (2, 1)})
         >>> e.evaluate(SympyAlgebra(), {"a": sp.ImmutableMatrix([1, 2])})
@@ -105,11 +142,48 @@ class Expression:
         return value
 
     def to_sympy(self, env: Mapping[str, Any]):
-        """Shorthand for ``evaluate(SympyAlgebra(), env)``."""
+        """Shorthand for ``evaluate(SympyAlgebra(), env)``.
+
+        Parameters
+        ----------
+        env : mapping
+            Name -> value (numbers, sympy symbols, expressions or matrices) for every used
+            name.
+
+        Returns
+        -------
+        sympy.Expr or sympy.ImmutableMatrix
+            The exact value.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> e = parse_expression("x * y + 1", {"x": (), "y": ()})
+        >>> e.to_sympy({"x": sp.Symbol("x"), "y": 2})
+        2*x + 1
+        """
         return self.evaluate(SympyAlgebra(), env)
 
     def to_casadi(self, env: Mapping[str, Any]):
-        """Shorthand for ``evaluate(CasadiAlgebra(), env)``."""
+        """Shorthand for ``evaluate(CasadiAlgebra(), env)``.
+
+        Parameters
+        ----------
+        env : mapping
+            Name -> value (numbers or ``casadi.SX``) for every used name.
+
+        Returns
+        -------
+        casadi.SX
+            The expression graph.
+
+        Examples
+        --------
+        >>> import casadi
+        >>> e = parse_expression("x * y + 1", {"x": (), "y": ()})
+        >>> e.to_casadi({"x": casadi.SX.sym("x"), "y": casadi.SX.sym("y")})
+        SX(((x*y)+1))
+        """
         return self.evaluate(CasadiAlgebra(), env)
 
 
@@ -117,9 +191,31 @@ def parse_expression(text: Any, names: Mapping[str, Shape], *, field: str | None
                      line: int | None = None) -> Expression:
     """Parse and check ``text`` over ``names`` (name -> shape).
 
-    Raises :class:`ExpressionError` (a ``SpecError``, so a ``ValueError``) naming the
-    problem and the field; never runs any of the text.
+    Never runs any of the text.
 
+    Parameters
+    ----------
+    text : str, int or float
+        The expression; a number is taken as its ``repr``.
+    names : mapping
+        Every name the expression may use -> its shape (``()`` or ``(rows, cols)``).
+    field : str, optional
+        The spec field it comes from, named in the error message.
+    line : int, optional
+        The spec line it comes from, named in the error message.
+
+    Returns
+    -------
+    Expression
+        The checked expression, with its shape and the names it uses.
+
+    Raises
+    ------
+    ExpressionError
+        (a ``SpecError``, so a ``ValueError``) naming the problem and the field.
+
+    Examples
+    --------
     >>> parse_expression("R.T @ p", {"R": (3, 3), "p": (3, 1)}).shape
     (3, 1)
     >>> parse_expression("__import__('os')", {})

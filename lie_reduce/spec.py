@@ -56,7 +56,24 @@ _C_KEYWORDS = {"auto", "break", "case", "char", "const", "continue", "default", 
 
 @dataclass(frozen=True)
 class Parameter:
-    """A named constant of the spec; ``unit`` is the comment on its line, if any."""
+    """A named constant of the spec; ``unit`` is the comment on its line, if any.
+
+    Attributes
+    ----------
+    name : str
+        The parameter's name, a symbol in the spec's expressions.
+    value : float
+        Its value.
+    unit : str or None
+        The comment on its line in the spec (its unit and meaning), if any.
+    exact : sympy.Rational or None
+        The value as an exact sympy number (1/122, not 0.0081967...).
+
+    Examples
+    --------
+    >>> load_spec("derivations/cart_line.yaml").parameters["k"]
+    Parameter(name='k', value=1.0, unit='1/s, gain of the reduced controller', exact=1)
+    """
 
     name: str
     value: float
@@ -70,11 +87,40 @@ class Parameter:
 
 @dataclass(frozen=True)
 class Twist:
-    """A constant element of the Lie algebra, written translation first: ``[v; w]``."""
+    """A constant element of the Lie algebra, written translation first: ``[v; w]``.
+
+    Attributes
+    ----------
+    entries : tuple of Expression
+        One scalar expression over the parameters per entry of the twist.
+
+    Examples
+    --------
+    >>> load_spec("derivations/cart_line.yaml").inputs["w"].text
+    ['0', '0', '1']
+    """
 
     entries: tuple  # of Expression, each a scalar over parameters only
 
     def to_sympy(self, env: Mapping[str, Any]) -> sp.ImmutableMatrix:
+        """The twist as a sympy column.
+
+        Parameters
+        ----------
+        env : mapping
+            Parameter name -> value (a sympy symbol or a number) for every parameter the
+            entries use.
+
+        Returns
+        -------
+        sympy.ImmutableMatrix
+            The ``(tangent_dim, 1)`` column of the entries' values.
+
+        Examples
+        --------
+        >>> load_spec("derivations/cart_line.yaml").inputs["w"].to_sympy({}).T
+        Matrix([[0, 0, 1]])
+        """
         return sp.ImmutableMatrix([e.to_sympy(env) for e in self.entries])
 
     @property
@@ -84,7 +130,43 @@ class Twist:
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """A parsed, checked task spec. Immutable; build it with :func:`load_spec`."""
+    """A parsed, checked task spec. Immutable; build it with :func:`load_spec`.
+
+    Attributes
+    ----------
+    name : str
+        The spec's ``name:`` (lower case, a C identifier: it names generated files).
+    group : type
+        The :class:`~lie_reduce.groups.MatrixLieGroup` subclass of ``group:``.
+    parameters : mapping
+        Parameter name -> :class:`Parameter`, in the spec's order.
+    drift : Twist or None
+        The drift twist of ``system: drift:``, if any.
+    inputs : mapping
+        Input name -> its :class:`Twist`, in the spec's order.
+    task : Expression
+        The task functional, a scalar over R, p, e1.. and the parameters.
+    file : str
+        Where the spec was read from, for messages (``"<string>"`` for text).
+    description : str or None
+        The ``description:``.
+    chart : Chart or None
+        The chart of ``chart:``.
+    output : tuple of Expression or None
+        The measured functions of ``output:``.
+    insertion_input : str or None
+        The input that ``time: insertion`` makes the time (its speed is then 1).
+    projection : tuple of Expression or None
+        A projection onto the base space given by the spec instead of derived.
+    blocks : mapping
+        The later stages' blocks (``design:``, ``study:``, ...) as read-only plain data.
+
+    Examples
+    --------
+    >>> spec = load_spec("derivations/cart_line.yaml")
+    >>> spec.name, spec.group.name, list(spec.inputs), spec.task.text
+    ('cart_line', 'SE2', ['w'], '(1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2')
+    """
 
     name: str
     group: type[MatrixLieGroup]
@@ -102,18 +184,73 @@ class TaskSpec:
 
     # -- symbols -----------------------------------------------------------
     def parameter_symbols(self) -> dict:
+        """The parameters as real sympy symbols.
+
+        Returns
+        -------
+        dict
+            Parameter name -> ``sympy.Symbol(name, real=True)``.
+
+        Examples
+        --------
+        >>> load_spec("derivations/cart_line.yaml").parameter_symbols()
+        {'k': k}
+        """
         return {name: p.symbol for name, p in self.parameters.items()}
 
     def parameter_values(self, exact: bool = False) -> dict:
-        """sympy symbol -> the spec's value (a float, or the exact sympy number)."""
+        """sympy symbol -> the spec's value (a float, or the exact sympy number).
+
+        Parameters
+        ----------
+        exact : bool
+            False: the values as floats; True: as exact sympy numbers.
+
+        Returns
+        -------
+        dict
+            ``sympy.Symbol`` -> value, one entry per parameter.
+
+        Examples
+        --------
+        >>> spec = load_spec("derivations/cart_line.yaml")
+        >>> spec.parameter_values(), spec.parameter_values(exact=True)
+        ({k: 1.0}, {k: 1})
+        """
         return {p.symbol: (p.exact if exact else p.value) for p in self.parameters.values()}
 
     def environment(self) -> dict:
-        """Values of every name a group expression may use, in sympy."""
+        """Values of every name a group expression may use, in sympy.
+
+        Returns
+        -------
+        dict
+            Name -> sympy value: ``R`` and ``p`` as matrices of the element's symbols
+            (R11.., p1..), ``e1``.. as unit columns, and the parameters as symbols.
+
+        Examples
+        --------
+        >>> env = load_spec("derivations/cart_line.yaml").environment()
+        >>> list(env), env["R"]
+        (['R', 'p', 'e1', 'e2', 'k'], Matrix([
+        [R11, R12],
+        [R21, R22]]))
+        """
         return {**_group_environment(self.group)[0], **self.parameter_symbols()}
 
     def task_sympy(self) -> sp.Expr:
-        """The task functional phi(R, p) over the group symbols R11.. p1.. and parameters."""
+        """The task functional phi(R, p) over the group symbols R11.. p1.. and parameters.
+
+        Returns
+        -------
+        sympy.Expr
+            The task in the symbols of :meth:`environment`.
+
+        Examples
+        --------
+        >>> load_spec("derivations/cart_line.yaml").task_sympy()
+        -R11 + p2**2/2 + 1
+        """
         return self.task.to_sympy(self.environment())
 
     # -- the system as it is controlled -------------------------------------
@@ -122,6 +259,19 @@ class TaskSpec:
 
         With insertion as time the insertion speed is 1: its twist joins the drift and the
         remaining inputs are rates per unit insertion (u = w / v, as in (3.4)).
+
+        Returns
+        -------
+        drift : sympy.ImmutableMatrix
+            The drift twist (a zero column when there is none), in the parameters' symbols.
+        inputs : dict
+            Input name -> its twist, the insertion input left out.
+
+        Examples
+        --------
+        >>> drift, inputs = load_spec("derivations/needle_planar.yaml").effective_system()
+        >>> drift.T, list(inputs)
+        (Matrix([[0, 0, 1, kappa, 0, 0]]), ['w'])
         """
         env = self.parameter_symbols()
         zero = sp.ImmutableMatrix.zeros(self.group.tangent_dim, 1)
@@ -139,7 +289,32 @@ def load_spec(source: str | Path) -> TaskSpec:
     """Read a task spec from a path or from YAML text.
 
     A string that names an existing file, or any ``Path``, is read as a file; any other string
-    is YAML text. Raises :class:`SpecError` (a ``ValueError``) naming the file, field and line.
+    is YAML text.
+
+    Parameters
+    ----------
+    source : str or pathlib.Path
+        A spec file (a ``Path``, or a one-line string ending in ``.yaml``/``.yml``) or the YAML
+        text itself.
+
+    Returns
+    -------
+    TaskSpec
+        The parsed, checked spec.
+
+    Raises
+    ------
+    SpecError
+        (a ``ValueError``) naming the file, field and line of the first problem.
+
+    Examples
+    --------
+    >>> load_spec("derivations/cart_line.yaml").group.name
+    'SE2'
+    >>> load_spec("derivations/nope.yaml")
+    Traceback (most recent call last):
+    ...
+    lie_reduce.errors.SpecError: derivations/nope.yaml: no such file
     """
     if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
                                     and source.strip().endswith((".yaml", ".yml"))):
@@ -155,7 +330,42 @@ def load_spec(source: str | Path) -> TaskSpec:
 
 
 def parse_spec(text: str, *, file: str = "<string>") -> TaskSpec:
-    """Parse spec YAML ``text``; ``file`` names it in errors."""
+    """Parse spec YAML ``text``; ``file`` names it in errors.
+
+    Parameters
+    ----------
+    text : str
+        The spec as YAML (``derivations/README.md`` documents the fields).
+    file : str
+        The name that error messages give the text.
+
+    Returns
+    -------
+    TaskSpec
+        The parsed, checked spec.
+
+    Raises
+    ------
+    SpecError
+        Naming ``file``, the field and the line of the first problem.
+
+    Examples
+    --------
+    >>> spec = parse_spec('''
+    ... name: spin
+    ... group: SO2
+    ... parameters: {k: 2}
+    ... system:
+    ...   inputs: {w: [1]}
+    ... task: 1 - e1.T @ R @ e1
+    ... ''')
+    >>> spec.name, spec.group.name, spec.task_sympy()
+    ('spin', 'SO2', 1 - R11)
+    >>> parse_spec("name: x\\ngroup: SO2\\n", file="x.yaml")
+    Traceback (most recent call last):
+    ...
+    lie_reduce.errors.SpecError: x.yaml: missing field 'task'; see derivations/README.md
+    """
     doc = load_located(text, file)
     return _Reader(doc, file).read()
 

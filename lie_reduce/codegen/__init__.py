@@ -37,7 +37,27 @@ __all__ = ["codegen", "CodegenConfig", "CodegenResult", "ControllerFunctions",
 
 
 def has_design(spec) -> bool:
-    """True for a spec that takes the design path (``output:`` and a ``design:`` block)."""
+    """True for a spec that takes the design path (``output:`` and a ``design:`` block).
+
+    Parameters
+    ----------
+    spec : TaskSpec
+        A loaded spec.
+
+    Returns
+    -------
+    bool
+        True when :func:`codegen` generates the design's observer-based controller, False
+        when it generates reduce's certified controller.
+
+    Examples
+    --------
+    >>> from lie_reduce import load_spec
+    >>> has_design(load_spec("derivations/needle_planar.yaml"))
+    True
+    >>> has_design(load_spec("derivations/cart_line.yaml"))
+    False
+    """
     return bool(spec.output) and "design" in spec.blocks
 
 
@@ -47,15 +67,40 @@ def codegen(spec, out_dir, config: CodegenConfig | None = None, *, design=None,
 
     Parameters
     ----------
-    spec : TaskSpec, path or YAML text (ignored if ``design`` or ``reduction`` is given).
-        With ``output:`` and ``design:``: the design's observer-based controller; otherwise
-        the certified controller of ``reduce`` (CodegenError if there is none)
-    out_dir : directory to write (created if missing; files of the same names are replaced)
-    config : :class:`CodegenConfig`; keyword ``options`` override its fields
-        (e.g. ``observer="luenberger"``)
-    design : an already computed :class:`~lie_reduce.design.Design` (saves its ~5 s)
-    reduction : an already computed :class:`~lie_reduce.reduction.Reduction` of a spec
-        without a design (the reduce path)
+    spec : TaskSpec, path or YAML text
+        Ignored if ``design`` or ``reduction`` is given. With ``output:`` and ``design:``:
+        the design's observer-based controller; otherwise the certified controller of
+        ``reduce`` (CodegenError if there is none).
+    out_dir : str or pathlib.Path
+        The folder to write (created if missing; files of the same names are replaced).
+    config : CodegenConfig, optional
+        What to generate; the keyword ``options`` override its fields.
+    design : Design, optional
+        An already computed :class:`~lie_reduce.design.Design` (saves its ~5 s).
+    reduction : Reduction, optional
+        An already computed :class:`~lie_reduce.reduction.Reduction` of a spec without a
+        design (the reduce path).
+    **options
+        Fields of :class:`CodegenConfig` (e.g. ``observer="luenberger"``).
+
+    Returns
+    -------
+    CodegenResult
+        The files written (C header and source, CasADi's C, Makefile, ``.casadi``) and the
+        sizes of the C API.
+
+    Raises
+    ------
+    CodegenError
+        When the spec has neither a design nor a certified reduce controller.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> result = codegen("derivations/cart_line.yaml", tempfile.mkdtemp())
+    >>> result.name, result.observer, sorted(result.files)
+    ('cart_line', 'none', ['casadi_header', 'casadi_init', 'casadi_source', 'casadi_step',
+     'header', 'makefile', 'source'])
     """
     from lie_reduce.codegen.writer import write
     config = replace(config or CodegenConfig(), **options)

@@ -14,13 +14,37 @@ CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 class CodegenConfig:
     """Options of :func:`lie_reduce.codegen.codegen`.
 
-    observer : ``"ekf"`` or ``"luenberger"``; None takes the design's (``design.observer``).
-    name : C identifier prefix; None takes the spec name (``needle_planar`` ->
+    Parameters
+    ----------
+    observer : {"ekf", "luenberger"} or None
+        The observer of the generated controller; None takes the design's
+        (``design.observer``).
+    name : str or None
+        The C identifier prefix; None takes the spec name (``needle_planar`` ->
         ``needle_planar_step``, ``NEEDLE_PLANAR_N_STATE``).
-    length_unit, time_unit : for the header's documentation (with ``time: insertion`` the
-        sample is in length units of insertion and the input in rad per length unit).
-    cc, cflags : compiler and flags written into the Makefile.
-    serialise : also write the ``.casadi`` files (``Function.save``).
+    length_unit, time_unit : str
+        For the header's documentation (with ``time: insertion`` the sample is in length
+        units of insertion and the input in rad per length unit).
+    cc : str
+        The compiler written into the Makefile.
+    cflags : tuple of str
+        Its flags (default :data:`CFLAGS`).
+    serialise : bool
+        Also write the ``.casadi`` files (``Function.save``).
+
+    Raises
+    ------
+    ValueError
+        For an unknown observer or a name that is not a C identifier.
+
+    Examples
+    --------
+    >>> CodegenConfig(observer="luenberger").observer
+    'luenberger'
+    >>> CodegenConfig(name="a-b")
+    Traceback (most recent call last):
+    ...
+    ValueError: 'a-b' is not a C identifier
     """
 
     observer: str | None = None
@@ -42,9 +66,29 @@ class CodegenConfig:
 class CodegenResult:
     """What :func:`~lie_reduce.codegen.codegen` wrote.
 
-    ``files`` maps a role (``header``, ``source``, ``casadi_header``, ``casadi_source``,
-    ``makefile``, ``casadi_step``, ``casadi_init``) to the path written; ``state_layout`` names
-    each entry of the C ``state`` array.
+    Attributes
+    ----------
+    name : str
+        The C identifier prefix.
+    observer : str
+        ``"ekf"``, ``"luenberger"``, or ``"none"`` for reduce's memoryless feedback.
+    out_dir : pathlib.Path
+        The folder written.
+    files : dict
+        Role (``header``, ``source``, ``casadi_header``, ``casadi_source``, ``makefile``,
+        ``casadi_step``, ``casadi_init``, ...) -> the path written.
+    n_meas, n_state, n_input : int
+        The lengths of the C API's measurement, state and input arrays.
+    state_layout : tuple of str
+        What each entry of the C ``state`` array holds.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from lie_reduce.codegen import codegen
+    >>> result = codegen("derivations/cart_line.yaml", tempfile.mkdtemp())
+    >>> result.n_meas, result.n_state, result.n_input, result.state_layout
+    (6, 1, 1, ('unused (the feedback has no memory)',))
     """
 
     name: str
@@ -62,6 +106,22 @@ class CodegenResult:
         return [self.files["source"], self.files["casadi_source"]]
 
     def to_json(self) -> dict:
+        """The result as ``lie-reduce codegen --json`` prints it.
+
+        Returns
+        -------
+        dict
+            ``name``, ``observer``, ``out_dir``, ``files`` (role -> path), ``n_meas``,
+            ``n_state``, ``n_input``, ``state_layout``.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> from lie_reduce.codegen import codegen
+        >>> doc = codegen("derivations/cart_line.yaml", tempfile.mkdtemp()).to_json()
+        >>> doc["name"], doc["files"]["header"].endswith("cart_line.h")
+        ('cart_line', True)
+        """
         return {"name": self.name, "observer": self.observer, "out_dir": str(self.out_dir),
                 "files": {k: str(v) for k, v in self.files.items()},
                 "n_meas": self.n_meas, "n_state": self.n_state, "n_input": self.n_input,

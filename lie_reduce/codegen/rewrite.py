@@ -53,7 +53,27 @@ _SCALAR = set(range(casadi.OP_CONST)) | {casadi.OP_CONST, casadi.OP_INPUT, casad
 
 
 def operation_counts(function: casadi.Function) -> Counter:
-    """How many of each costly operation (``sin``, ``div``, ...) an SX function evaluates."""
+    """How many of each costly operation (``sin``, ``div``, ...) an SX function evaluates.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        An SX function.
+
+    Returns
+    -------
+    collections.Counter
+        Operation name (``sin``, ``cos``, ``tan``, ``div``, ...) -> how many instructions of
+        that kind the function has (0 for those it has none of).
+
+    Examples
+    --------
+    >>> import casadi
+    >>> x, y = casadi.SX.sym("x"), casadi.SX.sym("y")
+    >>> f = casadi.Function("f", [x, y], [casadi.tan(x) + y / x, 2 / x])
+    >>> {k: v for k, v in operation_counts(f).items() if v}
+    {'tan': 1, 'div': 2}
+    """
     counts = Counter({name: 0 for name in _NAMES.values()})
     for k in range(function.n_instructions()):
         name = _NAMES.get(function.instruction_id(k))
@@ -170,6 +190,24 @@ def cheapen(function: casadi.Function) -> casadi.Function:
     Same name, inputs, outputs and sparsity; the values agree to rounding. A function that is
     not SX, or that holds an operation outside the scalar ones (e.g. a call node), is
     returned unchanged.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        The function to rewrite (an SX function; anything else is returned as it is).
+
+    Returns
+    -------
+    casadi.Function
+        The cheaper function.
+
+    Examples
+    --------
+    >>> import casadi
+    >>> x, y = casadi.SX.sym("x"), casadi.SX.sym("y")
+    >>> f = casadi.Function("f", [x, y], [casadi.tan(x) + y / x, 2 / x])
+    >>> {k: v for k, v in operation_counts(cheapen(f)).items() if v}
+    {'sin': 1, 'cos': 1, 'div': 2}
     """
     if not function.is_a("SXFunction"):
         return function

@@ -39,6 +39,58 @@ class DesignError(SpecError):
 
 @dataclass(frozen=True)
 class Design:
+    """Everything :func:`design` derived for a spec.
+
+    Attributes
+    ----------
+    reduction : Reduction
+        The spec's reduction (``reduce(spec, deferred=True)``).
+    options : DesignOptions
+        The spec's ``design:`` and ``uncertain:`` blocks.
+    input_name : str
+        The single input's name.
+    system : tuple
+        (drift, input field) in the state of the linearisation.
+    linearization : FeedbackLinearization
+        s(q), nu = a + b u, (A, B, C) and the singular set.
+    values : dict
+        Parameter symbol -> float.
+    K : numpy.ndarray
+        The continuous state-feedback gain, ``(1, k)``.
+    L : numpy.ndarray
+        The continuous Luenberger gain, ``(k, 1)``.
+    discrete : dict
+        ``step``, ``Ad``, ``Bd``, ``Cd``, ``K``, ``L`` of the sampled loop.
+    region : RegionOfAttraction or None
+        The certified region of 3.3.2 in s (None with ``regions=False``).
+    scaled_region : RegionOfAttraction or None
+        The same certificate in T s, T chosen to enlarge it.
+    empirical : dict or None
+        Coordinate -> the largest offset alone that converged in simulations.
+    robust : RobustForm or None
+        The robust normal form, with ``uncertain:``.
+    routh : RobustAnalysis or None
+        Its Routh-Hurwitz analysis, with ``uncertain:``.
+
+    Examples
+    --------
+    >>> import lie_reduce
+    >>> spec = '''
+    ... name: cart_y
+    ... group: SE2
+    ... parameters: {k: 1}
+    ... system:
+    ...   drift: [1, 0, 0]
+    ...   inputs: {w: [0, 0, 1]}
+    ... task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2
+    ... chart: planar
+    ... output: p[1]
+    ... design: {step: 0.1}
+    ... '''
+    >>> d = lie_reduce.design(spec, regions=False)
+    >>> d.input_name, d.linearization.coordinates, d.K.round(6).tolist(), d.region
+    ('w', (y, sin(theta)), [[1.1, 2.1]], None)
+    """
     reduction: Reduction
     options: DesignOptions
     input_name: str
@@ -63,6 +115,34 @@ class Design:
                    for r in (self.region, self.scaled_region))
 
     def to_json(self) -> dict:
+        """The design as ``lie-reduce design --json`` prints it.
+
+        Returns
+        -------
+        dict
+            ``name``, ``feedback_linearization``, ``controller`` (gains, poles, observer, the
+            input law, limits, the discretised loop), ``region_of_attraction`` (None without
+            regions) and, with ``uncertain:``, ``routh_hurwitz``.
+
+        Examples
+        --------
+        >>> import lie_reduce
+        >>> spec = '''
+        ... name: cart_y
+        ... group: SE2
+        ... parameters: {k: 1}
+        ... system:
+        ...   drift: [1, 0, 0]
+        ...   inputs: {w: [0, 0, 1]}
+        ... task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2
+        ... chart: planar
+        ... output: p[1]
+        ... design: {step: 0.1}
+        ... '''
+        >>> d = lie_reduce.design(spec, regions=False)
+        >>> d.to_json()["controller"]["input"]
+        '(-1.1*y - 2.1*sin(theta))/cos(theta)'
+        """
         fl = self.linearization.to_json(self.input_name)
         out = {"name": self.reduction.spec.name,
                "feedback_linearization": fl,
@@ -147,10 +227,45 @@ def design(spec, regions: bool = True) -> Design:
 
     Parameters
     ----------
-    spec : TaskSpec, path or YAML text (with ``output:`` and a ``design:`` block)
+    spec : TaskSpec, path or YAML text
+        The spec, with ``output:`` (one measured function of g) and a ``design:`` block.
     regions : bool
         Compute the regions of attraction (certified, rescaled, empirical): about 4 s for the
         needle. Code generation and simulation need only the controller and pass False.
+
+    Returns
+    -------
+    Design
+        The linearisation, gains, discretised loop and (with ``regions``) the regions of
+        attraction; with ``uncertain:`` the robust form and its Routh-Hurwitz analysis.
+
+    Raises
+    ------
+    DesignError
+        When the spec has no output, several inputs, or an output without relative degree.
+
+    Examples
+    --------
+    >>> import lie_reduce
+    >>> spec = '''
+    ... name: cart_y
+    ... group: SE2
+    ... parameters: {k: 1}
+    ... system:
+    ...   drift: [1, 0, 0]
+    ...   inputs: {w: [0, 0, 1]}
+    ... task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2
+    ... chart: planar
+    ... output: p[1]
+    ... design: {step: 0.1}
+    ... '''
+    >>> d = lie_reduce.design(spec, regions=False)
+    >>> d.linearization.relative_degree, d.linearization.singular_set
+    (2, (cos(theta),))
+    >>> lie_reduce.design("derivations/cart_line.yaml")
+    Traceback (most recent call last):
+    ...
+    lie_reduce.design.DesignError: derivations/cart_line.yaml: output: design needs one ...
     """
     spec = as_spec(spec)
     # the reduction's section, reconstruction and controller are not used here: computed

@@ -31,7 +31,41 @@ class NotLinearizable(ValueError):
 
 @dataclass(frozen=True)
 class FeedbackLinearization:
-    """s(q), nu = a(q) + b(q) u, the linear model, and where it all holds."""
+    """s(q), nu = a(q) + b(q) u, the linear model, and where it all holds.
+
+    Built by :func:`feedback_linearize`.
+
+    Attributes
+    ----------
+    state : tuple of sympy.Symbol
+        The coordinates q.
+    output : sympy.Expr
+        h(q).
+    relative_degree : int
+        k, the first k with L_g L_f^(k-1) h != 0.
+    coordinates : tuple of sympy.Expr
+        s_1 .. s_k = h, L_f h, .. as expressions in q (3.5).
+    nu_terms : tuple (a, b)
+        nu = a(q) + b(q) u (3.6).
+    singular_set : tuple of sympy.Expr
+        Expressions whose zeros the change of input or of coordinates excludes.
+    A, B, C : sympy.Matrix
+        The chain of integrators (3.7).
+    controllable, observable : bool
+        Ranks of the controllability and observability matrices of (A, B, C).
+    inverse : tuple of sympy.Expr or None
+        q in the symbols s1..sk (principal branch), when k = n and it could be solved.
+    zero_dynamics : tuple or None
+        (coordinates, field) on {s = 0} with u = -a/b, when k < n.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, th = sp.symbols("x theta", real=True)
+    >>> fl = feedback_linearize((x, th), (sp.cos(th), 0), (0, 1), x)
+    >>> fl.relative_degree, fl.nu_terms, fl.singular_set
+    (2, (0, -sin(theta)), (sin(theta),))
+    """
 
     state: tuple                 # q, sympy symbols
     output: sp.Expr
@@ -52,11 +86,50 @@ class FeedbackLinearization:
         return tuple(sp.Symbol(f"s{i + 1}", real=True) for i in range(self.relative_degree))
 
     def input_from_nu(self, nu) -> sp.Expr:
-        """u = (nu - a) / b, the inverse input transform."""
+        """u = (nu - a) / b, the inverse input transform.
+
+        Parameters
+        ----------
+        nu : sympy.Expr or float
+            The new input of the linear model.
+
+        Returns
+        -------
+        sympy.Expr
+            The input u that gives ``nu``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x, th, nu = sp.symbols("x theta nu", real=True)
+        >>> feedback_linearize((x, th), (sp.cos(th), 0), (0, 1), x).input_from_nu(nu)
+        -nu/sin(theta)
+        """
         a, b = self.nu_terms
         return (nu - a) / b
 
     def to_json(self, input_name: str = "u") -> dict:
+        """The linearisation as JSON-ready data (expressions as strings, numbers as floats).
+
+        Parameters
+        ----------
+        input_name : str
+            The input's name in the ``nu`` field.
+
+        Returns
+        -------
+        dict
+            ``output``, ``relative_degree``, ``state``, ``coordinates``, ``nu``, ``singular_set``,
+            ``A``, ``B``, ``C``, ``controllable``, ``observable``, ``inverse``, ``zero_dynamics``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x, v = sp.symbols("x v", real=True)
+        >>> doc = feedback_linearize((x, v), (v, 0), (0, 1), x).to_json("w")
+        >>> doc["nu"], doc["A"], doc["inverse"]
+        ('w', [[0.0, 1.0], [0.0, 0.0]], ['s1', 's2'])
+        """
         a, b = self.nu_terms
         return {"output": str(self.output), "relative_degree": self.relative_degree,
                 "state": [str(q) for q in self.state],
@@ -76,13 +149,67 @@ def _matrix_json(M) -> list:
 
 
 def lie_derivative(h, field, state, trig: TrigPolynomials | None = None):
-    """L_field h in normal form (sin/cos of the state reduced exactly)."""
+    """L_field h in normal form (sin/cos of the state reduced exactly).
+
+    Parameters
+    ----------
+    h : sympy.Expr
+        A function of the state.
+    field : sequence of sympy.Expr
+        The vector field, one entry per coordinate.
+    state : sequence of sympy.Symbol
+        The coordinates.
+    trig : TrigPolynomials, optional
+        Normal forms for sin/cos of the state; without it, ``sympy.simplify``.
+
+    Returns
+    -------
+    sympy.Expr
+        ``sum_i dh/dq_i field_i``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, v = sp.symbols("x v", real=True)
+    >>> lie_derivative(x**2, (v, 0), (x, v))
+    2*v*x
+    """
     d = sum((sp.diff(h, q) * f for q, f in zip(state, field)), sp.Integer(0))
     return trig.trig(trig.poly(d)) if trig else sp.simplify(d)
 
 
 def feedback_linearize(state, drift, input_field, output) -> FeedbackLinearization:
-    """Feedback-linearise ``dq/dt = drift + input_field u``, ``y = output``."""
+    """Feedback-linearise ``dq/dt = drift + input_field u``, ``y = output``.
+
+    Parameters
+    ----------
+    state : sequence of sympy.Symbol
+        The coordinates q.
+    drift : sequence of sympy.Expr
+        f(q).
+    input_field : sequence of sympy.Expr
+        g(q), the field of the single input.
+    output : sympy.Expr
+        h(q).
+
+    Returns
+    -------
+    FeedbackLinearization
+        s(q), nu = a + b u, (A, B, C), the singular set, the inverse or zero dynamics.
+
+    Raises
+    ------
+    NotLinearizable
+        When the output has no relative degree (L_g L_f^k h = 0 for every k < n).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, v = sp.symbols("x v", real=True)
+    >>> fl = feedback_linearize((x, v), (v, 0), (0, 1), x)
+    >>> fl.relative_degree, fl.coordinates, fl.nu_terms
+    (2, (x, v), (0, 1))
+    """
     state = tuple(state)
     trig = TrigPolynomials(state)
     n = len(state)

@@ -49,7 +49,21 @@ class _Json:
 
 @dataclass(frozen=True)
 class DiscreteModel(_Json):
-    """Zero-order-hold discretisation; unpacks as ``Ad, Bd, Cd = model``."""
+    """Zero-order-hold discretisation; unpacks as ``Ad, Bd, Cd = model``.
+
+    Attributes
+    ----------
+    Ad, Bd, Cd : numpy.ndarray
+        The sampled ``x[k+1] = Ad x[k] + Bd u[k]``, ``y[k] = Cd x[k]``.
+    step : float
+        The sample interval.
+
+    Examples
+    --------
+    >>> model = discretize([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0]], 0.5)
+    >>> model.step, model.to_json()["Bd"]
+    (0.5, [[0.125], [0.5]])
+    """
 
     Ad: np.ndarray
     Bd: np.ndarray
@@ -62,7 +76,24 @@ class DiscreteModel(_Json):
 
 @dataclass(frozen=True)
 class FeedbackGain(_Json):
-    """``u = -K x``; ``poles`` are the closed-loop eigenvalues, ``step`` is None if continuous."""
+    """``u = -K x``; ``poles`` are the closed-loop eigenvalues, ``step`` is None if continuous.
+
+    Attributes
+    ----------
+    K : numpy.ndarray
+        The gain, ``(inputs, states)``.
+    poles : numpy.ndarray
+        The closed-loop eigenvalues (of ``A - B K``, or ``Ad - Bd K`` when discrete).
+    method : str
+        How ``K`` was found: ``"place"``, ``"acker"``, ``"lqr"`` or ``"dlqr"``.
+    step : float or None
+        The sample interval of a discrete gain; None for a continuous one.
+
+    Examples
+    --------
+    >>> state_feedback([[0.0]], [[1.0]], poles=[-2.0]).to_json()
+    {'K': [[2.0]], 'poles': [-2.0], 'method': 'place', 'step': None}
+    """
 
     K: np.ndarray
     poles: np.ndarray
@@ -76,6 +107,28 @@ class ObserverGains(_Json):
 
     ``L`` is for ``ds~/dl = A s~ + B nu + L (y - C s~)``; ``Ld`` for the predictor
     ``s~[k+1] = Ad s~[k] + Bd nu[k] + Ld (y[k] - Cd s~[k])``.
+
+    Attributes
+    ----------
+    L, Ld : numpy.ndarray
+        The continuous and the discrete (predictor) gains.
+    poles, poles_discrete : numpy.ndarray
+        Eigenvalues of ``A - L C`` and of ``Ad - Ld Cd``.
+    measurement_variance : float
+        The variance of the uniform measurement noise, ``noise_bound**2 / 3``.
+    process_density : numpy.ndarray
+        ``Qc``, the process noise density.
+    process_covariance_discrete : numpy.ndarray
+        ``Qd``, the covariance the process noise adds over one sample.
+    step : float
+        The sample interval.
+
+    Examples
+    --------
+    >>> gains = luenberger_lqg(np.diag([1.0], 1), np.eye(1, 2), noise_bound=1.0, step=1.0,
+    ...                        process=1e-6)
+    >>> gains.L.round(4).tolist(), round(gains.measurement_variance, 6)
+    ([[0.0589], [0.0017]], 0.333333)
     """
 
     L: np.ndarray
@@ -103,6 +156,18 @@ def _mat(a) -> np.ndarray:
 
 def discretize(A, B, C, step: float) -> DiscreteModel:
     """Zero-order-hold discretisation of ``(A, B, C)`` (as ``control.c2d(..., "zoh")``).
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The continuous system ``dx/dt = A x + B u``, ``y = C x``.
+    step : float
+        The sample interval over which ``u`` is held.
+
+    Returns
+    -------
+    DiscreteModel
+        ``(Ad, Bd, Cd)`` and the step.
 
     Examples
     --------
@@ -132,6 +197,25 @@ def state_feedback(A, B, poles: Sequence | None = None, lqr: tuple | None = None
                    ) -> FeedbackGain:
     """Continuous gain ``K`` by pole placement (``poles``) or LQR (``lqr=(Q, R)``).
 
+    Parameters
+    ----------
+    A, B : array_like
+        The continuous system ``dx/dt = A x + B u``.
+    poles : sequence of complex, optional
+        The closed-loop poles to place (Ackermann's formula when repeated).
+    lqr : tuple (Q, R), optional
+        State and input weights of an LQR design. Give exactly one of ``poles`` and ``lqr``.
+
+    Returns
+    -------
+    FeedbackGain
+        ``K`` with ``u = -K x``, the closed-loop poles and the method.
+
+    Raises
+    ------
+    ValueError
+        Unless exactly one of ``poles`` and ``lqr`` is given.
+
     Examples
     --------
     >>> A = [[0.0, 1.0], [0.0, 0.0]]; B = [[0.0], [1.0]]
@@ -158,6 +242,27 @@ def discrete_feedback(Ad, Bd, poles_continuous: Sequence | None = None,
     Continuous poles ``p`` are mapped to ``exp(p * step)`` (what the zero-order hold does to
     the open-loop poles), so the sampled loop has the time constants designed in continuous
     time; or ``dlqr=(Q, R)`` for a discrete LQR.
+
+    Parameters
+    ----------
+    Ad, Bd : array_like
+        The sampled system ``x[k+1] = Ad x[k] + Bd u[k]``.
+    poles_continuous : sequence of complex, optional
+        Continuous-time poles, mapped to ``exp(p * step)``; needs ``step``.
+    step : float, optional
+        The sample interval.
+    dlqr : tuple (Q, R), optional
+        Weights of a discrete LQR instead of poles.
+
+    Returns
+    -------
+    FeedbackGain
+        ``Kd``, the poles of ``Ad - Bd Kd``, the method and the step.
+
+    Raises
+    ------
+    ValueError
+        Unless exactly one of ``poles_continuous`` (with ``step``) and ``dlqr`` is given.
 
     Examples
     --------
@@ -203,6 +308,11 @@ def luenberger_lqg(A, C, noise_bound: float, step: float, process, G=None) -> Ob
     G : array_like, optional
         Noise input matrix, identity by default.
 
+    Returns
+    -------
+    ObserverGains
+        ``L`` and ``Ld`` with their poles and the noise model used.
+
     Examples
     --------
     >>> A = np.diag([1.0, 1.0], 1); C = np.eye(1, 3)
@@ -234,6 +344,23 @@ def saturate_estimate(s, lower, upper) -> np.ndarray:
     The box is where the inverse of the linearising change of coordinates is defined; for
     a box the Euclidean projection is the entry-wise clip, and it keeps each entry's sign,
     so feedback on the saturated estimate changes the input's size and not its direction.
+
+    Parameters
+    ----------
+    s : array_like
+        The estimate.
+    lower, upper : array_like
+        The box, entry-wise (``-inf``/``inf`` where an entry is free).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``s`` clipped to the box.
+
+    Raises
+    ------
+    ValueError
+        When some ``lower`` entry exceeds its ``upper``.
 
     Examples
     --------
@@ -288,14 +415,21 @@ class ExtendedKalmanFilter:
     Parameters
     ----------
     coordinates : sequence of sympy.Symbol
-    drift, input_field : sequences of sympy expressions, ``f`` and ``g``
-    output : sympy expression ``h`` (or a sequence of them)
-    params : mapping of parameter values, substituted through :mod:`lie_reduce.bridge`
-    step : float, sample interval over which ``u`` is held
-    measurement_variance, process_covariance, initial_covariance : ``R``, ``Q`` (added per
-        step), ``P0`` (kept as :attr:`initial_covariance`)
-    substeps : int, integrator steps per sample
-    integrator : ``rk4`` (default), ``midpoint`` or ``euler``: the one-step method of the model.
+        The reduced coordinates q.
+    drift, input_field : sequences of sympy expressions
+        ``f`` and ``g``, one entry per coordinate.
+    output : sympy expression (or a sequence of them)
+        ``h``, the measured function(s) of q.
+    params : mapping
+        Parameter symbol -> value, substituted through :mod:`lie_reduce.bridge`.
+    step : float
+        The sample interval over which ``u`` is held.
+    measurement_variance, process_covariance, initial_covariance : array_like
+        ``R``, ``Q`` (added per step), ``P0`` (kept as :attr:`initial_covariance`).
+    substeps : int
+        Integrator steps per sample.
+    integrator : {"rk4", "midpoint", "euler"}
+        The one-step method of the model (default ``rk4``).
         A stage costs one evaluation of ``f`` and ``g`` (for the needle, its sines and cosines);
         over a sample short against the loop's time constants, the lower orders' error is far
         below the measurement noise, and their generated step is cheaper.
@@ -367,13 +501,69 @@ class ExtendedKalmanFilter:
                                                               (Pn_s + Pn_s.T) / 2])
 
     def predict(self, q, P, u: float) -> tuple[np.ndarray, np.ndarray]:
-        """Propagate the estimate over one sample with the commanded ``u``."""
+        """Propagate the estimate over one sample with the commanded ``u``.
+
+        Parameters
+        ----------
+        q : array_like
+            The estimate, length ``n``.
+        P : array_like
+            Its covariance, ``(n, n)``.
+        u : float
+            The input held over the sample.
+
+        Returns
+        -------
+        q : numpy.ndarray
+            The predicted estimate.
+        P : numpy.ndarray
+            The predicted covariance (``Q`` added).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol("x", real=True)
+        >>> ekf = ExtendedKalmanFilter((x,), (0,), (1,), x, {}, 1.0, measurement_variance=1.0,
+        ...                            process_covariance=[[0.0]], initial_covariance=[[1.0]])
+        >>> ekf.predict(np.zeros(1), ekf.initial_covariance, 0.5)
+        (array([0.5]), array([[1.]]))
+        """
         qp, A = self._predict(np.asarray(q, dtype=float), float(u))
         A = np.asarray(A)
         return np.asarray(qp).ravel(), A @ np.asarray(P, dtype=float) @ A.T + self.Q
 
     def update(self, q, P, y) -> tuple[np.ndarray, np.ndarray, bool]:
-        """Correct with measurement ``y``; a non-finite ``y`` is rejected: ``(q, P, False)``."""
+        """Correct with measurement ``y``; a non-finite ``y`` is rejected: ``(q, P, False)``.
+
+        Parameters
+        ----------
+        q : array_like
+            The (predicted) estimate, length ``n``.
+        P : array_like
+            Its covariance, ``(n, n)``.
+        y : array_like
+            The measurement, length ``m``.
+
+        Returns
+        -------
+        q : numpy.ndarray
+            The corrected estimate.
+        P : numpy.ndarray
+            Its covariance (Joseph form, symmetrised).
+        accepted : bool
+            False when ``y`` or the result is not finite (``q``, ``P`` returned unchanged).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol("x", real=True)
+        >>> ekf = ExtendedKalmanFilter((x,), (0,), (1,), x, {}, 1.0, measurement_variance=1.0,
+        ...                            process_covariance=[[0.0]], initial_covariance=[[1.0]])
+        >>> ekf.update(np.array([0.5]), np.eye(1), [1.5])
+        (array([1.]), array([[0.5]]), True)
+        >>> ekf.update(np.array([0.5]), np.eye(1), [float("nan")])
+        (array([0.5]), array([[1.]]), False)
+        """
         q, P = np.asarray(q, dtype=float), np.asarray(P, dtype=float)
         y = np.asarray(y, dtype=float).ravel()
         if y.size != self.m or not np.all(np.isfinite(y)):
@@ -388,9 +578,38 @@ class ExtendedKalmanFilter:
     def step_checked(self, q, P, u: float, y) -> tuple[np.ndarray, np.ndarray, bool]:
         """Predict with ``u``, then update with ``y`` (measured at the new sample).
 
-        Returns ``(q, P, accepted)``. A non-finite ``y`` is skipped (prediction only, as for a
+        A non-finite ``y`` is skipped (prediction only, as for a
         missed frame); a non-finite input, estimate or prediction returns ``(q, P)``
         unchanged. Either way ``accepted`` is False and :attr:`rejections` counts it.
+
+        Parameters
+        ----------
+        q : array_like
+            The estimate, length ``n``.
+        P : array_like
+            Its covariance, ``(n, n)``.
+        u : float
+            The input held over the sample.
+        y : array_like
+            The measurement at the new sample, length ``m``.
+
+        Returns
+        -------
+        q : numpy.ndarray
+            The new estimate.
+        P : numpy.ndarray
+            Its covariance.
+        accepted : bool
+            Whether the measurement was used.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol("x", real=True)
+        >>> ekf = ExtendedKalmanFilter((x,), (0,), (1,), x, {}, 1.0, measurement_variance=1.0,
+        ...                            process_covariance=[[0.0]], initial_covariance=[[1.0]])
+        >>> ekf.step_checked(np.zeros(1), ekf.initial_covariance, 0.5, [1.5])
+        (array([1.]), array([[0.5]]), True)
         """
         q, P = np.asarray(q, dtype=float), np.asarray(P, dtype=float)
         ok = bool(np.isfinite(u) and np.all(np.isfinite(q)) and np.all(np.isfinite(P)))
@@ -415,5 +634,33 @@ class ExtendedKalmanFilter:
         return qp, Pp, False
 
     def step(self, q, P, u: float, y) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`step_checked` without the flag."""
+        """:meth:`step_checked` without the flag.
+
+        Parameters
+        ----------
+        q : array_like
+            The estimate, length ``n``.
+        P : array_like
+            Its covariance, ``(n, n)``.
+        u : float
+            The input held over the sample.
+        y : array_like
+            The measurement at the new sample, length ``m``.
+
+        Returns
+        -------
+        q : numpy.ndarray
+            The new estimate.
+        P : numpy.ndarray
+            Its covariance.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol("x", real=True)
+        >>> ekf = ExtendedKalmanFilter((x,), (0,), (1,), x, {}, 1.0, measurement_variance=1.0,
+        ...                            process_covariance=[[0.0]], initial_covariance=[[1.0]])
+        >>> ekf.step(np.zeros(1), ekf.initial_covariance, 0.5, [1.5])
+        (array([1.]), array([[0.5]]))
+        """
         return self.step_checked(q, P, u, y)[:2]

@@ -20,6 +20,51 @@ EKF_INTEGRATORS = ("rk4", "midpoint", "euler")
 
 @dataclass(frozen=True)
 class DesignOptions:
+    """The ``design:`` and ``uncertain:`` blocks of a spec as numbers (``derivations/README.md``
+    documents each field); build it with :func:`read_options`.
+
+    Attributes
+    ----------
+    step : float
+        The sample interval over which the input is held (1 mm of insertion for the needle).
+    poles : tuple of float or None
+        Continuous-time poles of A - BK, one per linearised state (None: -k (1, 1.1, ...)).
+    lqr : tuple or None
+        ``(Q diagonal, R)`` of an LQR design instead of poles.
+    observer : str
+        ``"ekf"`` or ``"luenberger"``.
+    observer_poles : tuple of float or None
+        Poles of the Luenberger observer (None: LQG gains for the measurement noise).
+    noise : float
+        Bound of the uniform measurement noise (variance noise**2 / 3).
+    process_noise : tuple of float or None
+        Process noise density of the Luenberger observer's LQG design.
+    input_limit : float or None
+        The saturation |u| <= input_limit.
+    s_limit : float
+        The fraction of the invertible range that the saturated estimate may use (3.4.1).
+    gains : tuple of float or None
+        Numeric gains K1..Kk to certify over the uncertain interval.
+    ekf_initial_std, ekf_process_std : tuple of float or None
+        Per reduced coordinate, the EKF's initial and per-sample standard deviations.
+    ekf_substeps : int
+        Integrator steps per sample in the EKF's model (1 to 64).
+    ekf_integrator : str
+        ``"rk4"``, ``"midpoint"`` or ``"euler"``.
+    ekf_estimate : tuple of str
+        Parameters the EKF estimates as random walks.
+    demand_limits : tuple or None
+        Per s_j, the bound on the demanded s_j (None entries: no bound).
+    uncertain : tuple or None
+        ``(parameter name, low, high)`` of the ``uncertain:`` block.
+
+    Examples
+    --------
+    >>> from lie_reduce import load_spec
+    >>> options = read_options(load_spec("derivations/needle_planar.yaml"))
+    >>> options.step, options.observer, options.ekf_integrator, options.input_limit
+    (1.0, 'ekf', 'midpoint', 0.5)
+    """
     step: float = 1.0
     poles: tuple | None = None
     lqr: tuple | None = None            # (Q diagonal, R)
@@ -40,7 +85,29 @@ class DesignOptions:
 
 
 def read_options(spec) -> DesignOptions:
-    """Read ``design:`` / ``uncertain:`` of ``spec``; SpecError naming the field on misuse."""
+    """Read ``design:`` / ``uncertain:`` of ``spec``; SpecError naming the field on misuse.
+
+    Parameters
+    ----------
+    spec : TaskSpec
+        A loaded spec; its ``design:`` block may be absent (every field has a default).
+
+    Returns
+    -------
+    DesignOptions
+        The fields as numbers, constant expressions of the parameters evaluated.
+
+    Raises
+    ------
+    SpecError
+        For an unknown field, a value of the wrong kind or out of range, naming the field.
+
+    Examples
+    --------
+    >>> from lie_reduce import load_spec
+    >>> read_options(load_spec("derivations/needle_robust.yaml")).uncertain
+    ('kappa', 0.006557377049180328, 0.009836065573770493)
+    """
     block = dict(spec.blocks.get("design", {}))
     shapes = {name: () for name in spec.parameters}
     values = spec.parameter_values(exact=True)

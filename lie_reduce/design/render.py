@@ -9,6 +9,47 @@ def _fmt(values) -> str:
 
 
 def design_text(d) -> str:
+    """The design for people, as ``lie-reduce design`` prints it.
+
+    Parameters
+    ----------
+    d : Design
+        From :func:`lie_reduce.design`.
+
+    Returns
+    -------
+    str
+        The linearisation, the controller and observer gains, the discretised loop, and the
+        regions of attraction and robust analysis where the design has them.
+
+    Examples
+    --------
+    >>> import lie_reduce
+    >>> spec = '''
+    ... name: cart_y
+    ... group: SE2
+    ... parameters: {k: 1}
+    ... system:
+    ...   drift: [1, 0, 0]
+    ...   inputs: {w: [0, 0, 1]}
+    ... task: (1 - e1.T @ R.T @ e1) + 0.5 * (e2.T @ p)**2
+    ... chart: planar
+    ... output: p[1]
+    ... design: {step: 0.1}
+    ... '''
+    >>> d = lie_reduce.design(spec, regions=False)
+    >>> print(design_text(d))
+    cart_y: design for output y = y in (y, theta)
+    <BLANKLINE>
+    feedback linearisation  relative degree 2
+      s  = (y, sin(theta))
+      nu = 0 + (cos(theta)) w
+      singular where cos(theta) = 0
+      inverse q(s) = (s1, asin(s2))
+      (A, B, C) chain of integrators; controllable True, observable True
+    controller  nu = -K s, K = [1.1, 2.1]; observer ekf, Luenberger L = [0.033102, 0.000547723]
+      discretised for step 0.1: Kd = [0.991269, 1.94372], Ld = [0.0033102, 5.46817e-05]
+    """
     fl, opt, roa = d.linearization, d.options, d.region
     a, b = fl.nu_terms
     out = [f"{d.reduction.spec.name}: design for output y = {fl.output} in "

@@ -31,6 +31,33 @@ from lie_reduce.trig import TrigPolynomials
 
 @dataclass(frozen=True)
 class RobustForm:
+    """The robust normal form (3.10)-(3.12) from :func:`robust_normal_form`.
+
+    Attributes
+    ----------
+    parameter : sympy.Symbol
+        The uncertain parameter p.
+    coordinates : tuple of sympy.Expr
+        sbar(q), free of p.
+    A, B, C : sympy.Matrix
+        The linear model of sbar; A depends on p.
+    nu : sympy.Expr
+        nubar = b(q) u with b free of p.
+    gains : tuple of sympy.Symbol
+        K1..Kk.
+    polynomial : sympy.Expr
+        The closed-loop characteristic polynomial det(lam I - (A - B K)) (3.12).
+    variable : sympy.Symbol
+        Its variable, ``lam``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, v, p = sp.symbols("x v p", real=True)
+    >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+    >>> form.coordinates, form.polynomial
+    ((x, v), K1 + K2*lam + lam**2 + p)
+    """
     parameter: sp.Symbol
     coordinates: tuple           # sbar(q), free of the parameter
     A: sp.Matrix                 # depends on the parameter
@@ -42,6 +69,21 @@ class RobustForm:
     variable: sp.Symbol
 
     def to_json(self) -> dict:
+        """The form as JSON-ready data (expressions as strings).
+
+        Returns
+        -------
+        dict
+            ``parameter``, ``coordinates``, ``A``, ``nu``, ``polynomial``, ``variable``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x, v, p = sp.symbols("x v p", real=True)
+        >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+        >>> form.to_json()["A"]
+        [['0', '1'], ['-p', '0']]
+        """
         return {"parameter": str(self.parameter),
                 "coordinates": [str(c) for c in self.coordinates],
                 "A": [[str(x) for x in row] for row in self.A.tolist()],
@@ -71,7 +113,40 @@ def _in_span(expr, basis, state, trig):
 
 
 def robust_normal_form(state, drift, input_field, output, parameter) -> RobustForm:
-    """Chain coordinates free of ``parameter`` and the closed-loop polynomial in the gains."""
+    """Chain coordinates free of ``parameter`` and the closed-loop polynomial in the gains.
+
+    Parameters
+    ----------
+    state : sequence of sympy.Symbol
+        The coordinates q.
+    drift : sequence of sympy.Expr
+        f(q), holding the parameter.
+    input_field : sequence of sympy.Expr
+        g(q) of the single input.
+    output : sympy.Expr
+        h(q), the first coordinate.
+    parameter : sympy.Symbol
+        The uncertain parameter to keep out of the coordinates.
+
+    Returns
+    -------
+    RobustForm
+        The coordinates, A(p), B, C, nubar and the polynomial (3.12) in the gains.
+
+    Raises
+    ------
+    NotLinearizable
+        When a Lie derivative does not split into the chain and one p-free coordinate, the
+        input gain depends on p, or there is no relative degree.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, v, p = sp.symbols("x v p", real=True)
+    >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+    >>> form.gains, form.nu
+    ((K1, K2), u)
+    """
     state = tuple(state)
     trig = TrigPolynomials(state)
     sbar = [sp.sympify(output)]

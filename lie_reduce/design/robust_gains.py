@@ -111,7 +111,38 @@ def _bad_set(expr, p, a, b) -> list:
 
 @dataclass(frozen=True)
 class Certificate:
-    """Whether ``conditions`` hold for every parameter value in the closed ``interval``."""
+    """Whether ``conditions`` hold for every parameter value in the closed ``interval``.
+
+    The result of :func:`certify`.
+
+    Attributes
+    ----------
+    certified : bool
+        True iff every condition is > 0 on the whole interval.
+    failing_value : float or None
+        The least value in [a, b] where a condition is <= 0 or undefined.
+    failing_condition : sympy relational or None
+        That condition (gains symbolic).
+    failing_set : tuple of (float, float)
+        The closed intervals where some condition fails.
+    exact_failing_value : sympy.Expr or None
+        ``failing_value`` exactly (a Rational endpoint or a CRootOf).
+    parameter : sympy.Symbol
+        The uncertain parameter.
+    interval : tuple
+        The interval's exact ends.
+    gains : tuple
+        (symbol, exact value) pairs that were certified.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from lie_reduce.design.routh import hurwitz_conditions
+    >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+    >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+    >>> certify(conds, k, (0.5, 2), {K1: 1, K2: 1, K3: 1}).certified
+    True
+    """
 
     certified: bool
     failing_value: float | None          # least value in [a, b] where a condition is <= 0
@@ -123,6 +154,26 @@ class Certificate:
     gains: tuple                         # (symbol, exact value) pairs
 
     def to_json(self) -> dict:
+        """The certificate as JSON-ready data (expressions and exact numbers as strings).
+
+        Returns
+        -------
+        dict
+            ``certified``, ``failing_value``, ``failing_condition``, ``failing_set``,
+            ``parameter``, ``interval``, ``gains``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from lie_reduce.design.routh import hurwitz_conditions
+        >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+        >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+        >>> certify(conds, k, (0.5, 2), {K1: 1, K2: -0.9, K3: 1}).to_json()
+        {'certified': False, 'failing_value': 0.5,
+         'failing_condition': 'kappa*(-K1 + K2*K3 + K3*kappa) > 0', 'failing_set': [[0.5, 1.9]],
+         'parameter': 'kappa', 'interval': ['1/2', '2'],
+         'gains': {'K1': '1', 'K2': '-9/10', 'K3': '1'}}
+        """
         return {"certified": self.certified, "failing_value": self.failing_value,
                 "failing_condition": None if self.failing_condition is None
                 else str(self.failing_condition),
@@ -149,7 +200,9 @@ def certify(conditions, parameter, interval, gains) -> Certificate:
     Parameters
     ----------
     conditions : iterable of sympy relationals ``expr > 0`` (or ``expr < 0``)
+        The stability conditions, in the gains and the parameter.
     parameter : sympy.Symbol
+        The uncertain parameter.
     interval : (a, b)
         Closed interval, a <= b; numbers as for ``gains``.
     gains : dict
@@ -209,6 +262,28 @@ class GainRegion:
     ``conditions`` are in the gains only: ``expr > 0``, or an ``Or`` of such for a condition
     convex-quadratic in the parameter. ``empty`` is True when it is provably empty (only
     found when a condition reduces to false; a non-empty-looking region may still be empty).
+
+    Attributes
+    ----------
+    conditions : tuple
+        The conditions in the gains only.
+    parameter : sympy.Symbol
+        The eliminated parameter.
+    interval : tuple
+        Its interval's exact ends.
+    gains : tuple of sympy.Symbol
+        The gain symbols.
+    empty : bool
+        True when the region is provably empty.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from lie_reduce.design.routh import hurwitz_conditions
+    >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+    >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+    >>> gain_region(conds, k, (0.5, 2), [K1, K2, K3]).conditions
+    (K1 > 0, K3 > 0, -2*K1 + 2*K2*K3 + K3 > 0)
     """
 
     conditions: tuple
@@ -218,11 +293,48 @@ class GainRegion:
     empty: bool = False
 
     def contains(self, values) -> bool:
-        """Exact membership of numeric gains (floats read as by ``certify``)."""
+        """Exact membership of numeric gains (floats read as by ``certify``).
+
+        Parameters
+        ----------
+        values : mapping
+            Gain symbol (or its name) -> number.
+
+        Returns
+        -------
+        bool
+            True when every condition of the region holds for these gains.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from lie_reduce.design.routh import hurwitz_conditions
+        >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+        >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+        >>> region = gain_region(conds, k, (0.5, 2), [K1, K2, K3])
+        >>> region.contains({K1: 1, K2: 1, K3: 1}), region.contains({K1: 1, K2: -0.9, K3: 1})
+        (True, False)
+        """
         sub = {sp.sympify(k): _exact(v) for k, v in dict(values).items()}
         return all(bool(c.xreplace(sub)) for c in self.conditions)
 
     def to_json(self) -> dict:
+        """The region as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``conditions``, ``empty``, ``parameter``, ``interval``, ``gains`` (as strings).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from lie_reduce.design.routh import hurwitz_conditions
+        >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+        >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+        >>> gain_region(conds, k, (0.5, 2), [K1, K2, K3]).to_json()["conditions"]
+        ['K1 > 0', 'K3 > 0', '-2*K1 + 2*K2*K3 + K3 > 0']
+        """
         return {"conditions": [str(c) for c in self.conditions], "empty": self.empty,
                 "parameter": str(self.parameter), "interval": [str(x) for x in self.interval],
                 "gains": [str(g) for g in self.gains]}
@@ -241,8 +353,11 @@ def gain_region(conditions, parameter, interval, gains) -> GainRegion:
     conditions : iterable of sympy relationals ``expr > 0``
         In the gains and the parameter only.
     parameter : sympy.Symbol
+        The uncertain parameter, eliminated.
     interval : (a, b)
+        Its closed interval (numbers read exactly as by :func:`certify`).
     gains : list of sympy.Symbol
+        The gain symbols the region is described in.
 
     Returns
     -------
@@ -347,12 +462,53 @@ class NoCertifiedGains(LieReduceError, RuntimeError):
 
 @dataclass(frozen=True)
 class Proposal:
+    """Certified gains from :func:`propose_gains` and how they were found.
+
+    Attributes
+    ----------
+    gains : dict
+        Symbol -> exact Rational, certified on the interval.
+    certificate : Certificate
+        The certificate that passed.
+    strategy : str
+        ``"nominal"``, ``"scaled nominal"`` or ``"pole placement"``.
+    omega : sympy.Rational or None
+        For pole placement, the -omega at which all poles were put at the midpoint.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from lie_reduce.design.routh import hurwitz_conditions
+    >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+    >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+    >>> p = propose_gains(conds, k, (0.5, 2), [K1, K2, K3], nominal={K1: 1, K2: 1, K3: 1})
+    >>> p.strategy, p.gains, p.certificate.certified
+    ('nominal', {K1: 1, K2: 1, K3: 1}, True)
+    """
     gains: dict = field(hash=False)      # symbol -> exact Rational, certified
     certificate: Certificate = None
     strategy: str = ""                   # "nominal", "scaled nominal" or "pole placement"
     omega: sp.Rational | None = None     # all closed-loop poles at -omega at the midpoint
 
     def to_json(self) -> dict:
+        """The proposal as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``gains`` (name -> exact value as a string), ``certificate`` (its ``to_json()``),
+            ``strategy``, ``omega``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from lie_reduce.design.routh import hurwitz_conditions
+        >>> lam, k, K1, K2, K3 = sp.symbols("lambda kappa K1 K2 K3", real=True)
+        >>> conds = hurwitz_conditions(lam**3 + K3*lam**2 + (k**2 + K2*k)*lam + K1*k, lam)
+        >>> p = propose_gains(conds, k, (0.5, 2), [K1, K2, K3], nominal={K1: 1, K2: 1, K3: 1})
+        >>> p.to_json()["gains"], p.to_json()["strategy"]
+        ({'K1': '1', 'K2': '1', 'K3': '1'}, 'nominal')
+        """
         return {"gains": {str(k): str(v) for k, v in self.gains.items()},
                 "certificate": self.certificate.to_json(), "strategy": self.strategy,
                 "omega": None if self.omega is None else str(self.omega)}
@@ -376,13 +532,17 @@ def propose_gains(conditions, parameter, interval, gains, nominal=None, *, poly=
     conditions : list of sympy relationals, or None
         None means ``hurwitz_conditions(poly, variable)``.
     parameter : sympy.Symbol
+        The uncertain parameter.
     interval : (a, b)
+        Its closed interval.
     gains : list of sympy.Symbol
+        The gain symbols to choose values for.
     nominal : dict, optional
         Symbol -> number to start from.
     poly, variable : sympy expression and Symbol, optional
         The characteristic polynomial, for pole placement.
     omegas : iterable of numbers, optional
+        The pole magnitudes to try (default max(|a|, |b|) * 2**k).
 
     Returns
     -------

@@ -34,7 +34,36 @@ class RouthArray:
     replaced by the coefficients of A'(s). ``signs`` holds, per first-column entry, +1/-1 (or,
     with symbolic coefficients, an expression of that sign) of its limit as epsilon -> 0+.
     The root counts are those of the sign changes, except where the epsilon method is not
-    valid (see ``_counts``).
+    valid (see ``_counts``). Build one with :func:`routh_array`.
+
+    Attributes
+    ----------
+    variable : sympy.Symbol
+        The polynomial's variable.
+    coefficients : tuple of sympy.Expr
+        The coefficients, highest power first, floats read as exact rationals.
+    rows : tuple of tuple
+        The array's rows, ``rows[i]`` the row of power n - i.
+    zero_pivot_rows : tuple of int
+        The rows whose zero pivot was replaced by ``epsilon``.
+    auxiliary : tuple of (int, sympy.Expr)
+        For each all-zero row, its index and the auxiliary polynomial A(s).
+    signs : tuple
+        Per first-column entry, +1/-1 or an expression of that sign, as epsilon -> 0+.
+    rhp_roots : int or None
+        Roots with Re > 0 (None when the signs are symbolic).
+    imaginary_axis_roots : int or None
+        Roots with Re = 0, with multiplicity.
+    symmetric_factor : sympy.Expr or None
+        gcd(P(s), P(-s)): the factor whose roots are symmetric about 0.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> s = sp.Symbol("s")
+    >>> r = routh_array(s**3 + 2*s**2 + 3*s + 1, s)
+    >>> r.first_column, r.rhp_roots
+    ((1, 2, 5/2, 1), 0)
     """
 
     variable: sp.Symbol
@@ -69,6 +98,21 @@ class RouthArray:
                 and sp.degree(sp.gcd(g, g.diff(self.variable)), self.variable) == 0)
 
     def to_json(self) -> dict:
+        """The array as JSON-ready data (every expression as its string).
+
+        Returns
+        -------
+        dict
+            ``variable``, ``coefficients``, ``rows``, ``zero_pivot_rows``, ``auxiliary``,
+            ``signs``, ``rhp_roots``, ``imaginary_axis_roots``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> s = sp.Symbol("s")
+        >>> routh_array(s**2 + 3*s + 2, s).to_json()["rows"]
+        [['1', '2'], ['3'], ['2']]
+        """
         return {"variable": str(self.variable),
                 "coefficients": [str(c) for c in self.coefficients],
                 "rows": [[str(x) for x in row] for row in self.rows],
@@ -144,6 +188,7 @@ def routh_array(poly, variable) -> RouthArray:
     poly : sympy expression or Poly
         Polynomial in ``variable`` of degree >= 1.
     variable : sympy.Symbol
+        The polynomial's variable.
 
     Returns
     -------
@@ -260,6 +305,20 @@ def known_sign(expr, required=()):
     """+1 or -1 when the sign of ``expr`` follows from its factors and the single-factor
     conditions among ``required`` (each meaning r > 0), else None.
 
+    Parameters
+    ----------
+    expr : sympy.Expr
+        The expression whose sign is asked.
+    required : iterable of sympy.Expr
+        Conditions ``r > 0`` already required; those that are a single factor fix its sign.
+
+    Returns
+    -------
+    int or None
+        +1 or -1, or None when the sign does not follow.
+
+    Examples
+    --------
     >>> import sympy as sp
     >>> a, b = sp.symbols("a b")
     >>> known_sign(-3*a**3*b, [a, -b]), known_sign(a + b, [a, b])
@@ -273,7 +332,28 @@ def known_sign(expr, required=()):
 
 
 def divided_condition(expr, required=()):
-    """``expr > 0`` divided by the factors whose sign ``required`` implies (or true/false)."""
+    """``expr > 0`` divided by the factors whose sign ``required`` implies (or true/false).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        The left side of the condition ``expr > 0``.
+    required : iterable of sympy.Expr
+        Conditions ``r > 0`` already required; their single factors are divided out.
+
+    Returns
+    -------
+    sympy relational or boolean
+        The shorter equivalent condition, ``sympy.true``/``sympy.false`` when it is decided,
+        ``false`` also when ``expr`` cannot be factorised.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a, b = sp.symbols("a b", real=True)
+    >>> divided_condition(a*b, [a]), divided_condition(-a, [a])
+    (b > 0, False)
+    """
     c = _factorize(expr)
     if c is None:
         return sp.false
@@ -310,6 +390,20 @@ def simplify_conjunction(exprs, positive=()) -> list:
     already required; drop duplicates and conditions implied by others (see ``_implied``).
     Returns ``[0 > 0]`` if the conjunction is found false.
 
+    Parameters
+    ----------
+    exprs : iterable of sympy.Expr
+        The left sides ``e`` of the conditions ``e > 0``.
+    positive : iterable of sympy.Expr
+        Factors assumed > 0.
+
+    Returns
+    -------
+    list of sympy relationals
+        ``expr > 0`` conditions whose conjunction is equivalent; ``[0 > 0]`` if false.
+
+    Examples
+    --------
     >>> import sympy as sp
     >>> a, b = sp.symbols("a b", real=True)
     >>> simplify_conjunction([a, 2*a*b, a**3*b**3, a*b*(a+1)**2])
@@ -347,7 +441,25 @@ def simplify_conjunction(exprs, positive=()) -> list:
 
 
 def hurwitz_determinants(coefficients) -> list:
-    """Leading principal minors Delta_1..Delta_n of the Hurwitz matrix h_ij = a_(2j-i)."""
+    """Leading principal minors Delta_1..Delta_n of the Hurwitz matrix h_ij = a_(2j-i).
+
+    Parameters
+    ----------
+    coefficients : sequence of sympy.Expr or numbers
+        a_0 .. a_n, highest power first.
+
+    Returns
+    -------
+    list of sympy.Expr
+        Delta_1 .. Delta_n, expanded.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a, b = sp.symbols("a b")
+    >>> hurwitz_determinants([1, a, 1, b])
+    [a, a - b, a*b - b**2]
+    """
     a = list(coefficients)
     n = len(a) - 1
     coef = lambda k: a[k] if 0 <= k <= n else 0            # noqa: E731
@@ -370,6 +482,7 @@ def hurwitz_conditions(poly, variable, positive=()) -> list:
     poly : sympy expression or Poly
         Real polynomial in ``variable``; coefficients may hold gains and parameters.
     variable : sympy.Symbol
+        The polynomial's variable.
     positive : iterable of sympy expressions, optional
         Single factors assumed > 0 (e.g. an uncertain parameter known to be positive).
 
@@ -400,7 +513,20 @@ def routh_conditions(poly, variable, positive=()) -> list:
     c_0 c_i > 0 for every i; each rational c_i = N/D is multiplied by D**2 > 0 (never divided
     by anything of unknown sign) and then only divided by pivots already required positive.
     An identically zero pivot or row means the polynomial is never Hurwitz: ``[0 > 0]``.
-    Parameters and return as for ``hurwitz_conditions``.
+
+    Parameters
+    ----------
+    poly : sympy expression or Poly
+        Real polynomial in ``variable``; coefficients may hold gains and parameters.
+    variable : sympy.Symbol
+        The polynomial's variable.
+    positive : iterable of sympy expressions, optional
+        Single factors assumed > 0.
+
+    Returns
+    -------
+    list of sympy relationals ``expr > 0``
+        Their conjunction holds iff ``poly`` is Hurwitz; ``[0 > 0]`` never.
 
     Examples
     --------
@@ -420,6 +546,20 @@ def routh_conditions(poly, variable, positive=()) -> list:
 def is_hurwitz_numeric(coeffs, margin: float = 0.0) -> bool:
     """All roots of the polynomial (coefficients highest power first) have Re < -margin.
 
+    Parameters
+    ----------
+    coeffs : sequence of float
+        The coefficients, highest power first (leading zeros are dropped).
+    margin : float
+        The stability margin: roots must have real part below ``-margin``.
+
+    Returns
+    -------
+    bool
+        True when every root has Re < -margin (a constant polynomial counts as stable).
+
+    Examples
+    --------
     >>> is_hurwitz_numeric([1, 2, 1]), is_hurwitz_numeric([1, 0, 1])
     (True, False)
     """

@@ -20,6 +20,35 @@ from lie_reduce.design.routh import hurwitz_conditions, routh_array
 
 @dataclass(frozen=True)
 class RobustAnalysis:
+    """The Routh-Hurwitz analysis of a :class:`RobustForm` over the parameter's interval.
+
+    Attributes
+    ----------
+    form : RobustForm
+        The robust normal form analysed.
+    conditions : tuple of sympy relationals
+        Its Hurwitz conditions ``expr > 0``, gains and parameter symbolic.
+    interval : tuple of float
+        (low, high) of the parameter.
+    gains : dict or None
+        The spec's gains, symbol -> float (None when the spec gives none).
+    certificate : Certificate or None
+        Whether those gains are stable over the whole interval.
+    region : GainRegion
+        The gains stable for every parameter value in the interval.
+    proposal : Proposal or None
+        Certified gains proposed, or None when none was found.
+
+    Examples
+    --------
+    >>> from lie_reduce.design.robust import robust_normal_form
+    >>> import sympy as sp
+    >>> x, v, p = sp.symbols("x v p", real=True)
+    >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+    >>> analysis = robust_analysis(form, (0.5, 2.0), gains=[1.0, 1.0])
+    >>> analysis.conditions, analysis.certificate.certified
+    ((K1 + p > 0, K2 > 0), True)
+    """
     form: RobustForm
     conditions: tuple               # sympy relationals, gains and parameter symbolic
     interval: tuple                 # (low, high) floats
@@ -29,6 +58,24 @@ class RobustAnalysis:
     proposal: object | None         # a Proposal, or None when none was found
 
     def to_json(self) -> dict:
+        """The analysis as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``polynomial``, ``variable``, ``conditions`` and ``robust`` (parameter, interval,
+            gains, certified, failing_value, failing_condition, gain_region, proposed).
+
+        Examples
+        --------
+        >>> from lie_reduce.design.robust import robust_normal_form
+        >>> import sympy as sp
+        >>> x, v, p = sp.symbols("x v p", real=True)
+        >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+        >>> analysis = robust_analysis(form, (0.5, 2.0), gains=[1.0, 1.0])
+        >>> analysis.to_json()["robust"]["gain_region"]
+        ['2*K1 + 1 > 0', 'K2 > 0']
+        """
         robust = {"parameter": str(self.form.parameter), "interval": list(self.interval),
                   "gains": ({str(k): v for k, v in self.gains.items()} if self.gains else {}),
                   "certified": bool(self.certificate.certified) if self.certificate else False,
@@ -43,6 +90,27 @@ class RobustAnalysis:
                 "conditions": [str(c) for c in self.conditions], "robust": robust}
 
     def text(self) -> str:
+        """The analysis for people, as ``lie-reduce design`` prints it.
+
+        Returns
+        -------
+        str
+            A few lines: the polynomial, the conditions, the certificate, the region, the proposal.
+
+        Examples
+        --------
+        >>> from lie_reduce.design.robust import robust_normal_form
+        >>> import sympy as sp
+        >>> x, v, p = sp.symbols("x v p", real=True)
+        >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+        >>> analysis = robust_analysis(form, (0.5, 2.0), gains=[1.0, 1.0])
+        >>> print(analysis.text())
+        Routh-Hurwitz  K1 + K2*lam + lam**2 + p = 0 in lam
+          stable iff K1 + p > 0 and K2 > 0
+          gains K1 = 1, K2 = 1: certified for every p in [0.5, 2]
+          gains valid for all p in the interval: 2*K1 + 1 > 0 and K2 > 0
+          proposed certified gains: K1 = 1, K2 = 1
+        """
         lines = [f"Routh-Hurwitz  {self.form.polynomial} = 0 in {self.form.variable}",
                  "  stable iff " + " and ".join(map(str, self.conditions))]
         p = self.form.parameter
@@ -63,7 +131,31 @@ class RobustAnalysis:
 
 
 def robust_analysis(form: RobustForm, interval, gains=None) -> RobustAnalysis:
-    """Conditions, certificate of ``gains`` (a list in the order K1..Kk), region, proposal."""
+    """Conditions, certificate of ``gains`` (a list in the order K1..Kk), region, proposal.
+
+    Parameters
+    ----------
+    form : RobustForm
+        From :func:`~lie_reduce.design.robust.robust_normal_form`.
+    interval : (low, high)
+        The parameter's interval.
+    gains : sequence of float, optional
+        Gains to certify, in the order K1..Kk.
+
+    Returns
+    -------
+    RobustAnalysis
+        The conditions, the certificate of ``gains``, the gain region and a proposal.
+
+    Examples
+    --------
+    >>> from lie_reduce.design.robust import robust_normal_form
+    >>> import sympy as sp
+    >>> x, v, p = sp.symbols("x v p", real=True)
+    >>> form = robust_normal_form((x, v), (v, -p * x), (0, 1), x, p)
+    >>> robust_analysis(form, (0.5, 2.0)).region.conditions
+    (2*K1 + 1 > 0, K2 > 0)
+    """
     low, high = (float(x) for x in interval)
     p = form.parameter
     positive = (p,) if low > 0 else ()

@@ -36,6 +36,12 @@ def get_group(name: str | type[MatrixLieGroup]) -> type[MatrixLieGroup]:
         Case, spaces, underscores and parentheses are ignored. A group class
         is returned unchanged.
 
+    Returns
+    -------
+    type
+        The :class:`MatrixLieGroup` subclass (:class:`SO2`, :class:`SE2`, :class:`SO3` or
+        :class:`SE3`).
+
     Raises
     ------
     GroupError

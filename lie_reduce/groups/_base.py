@@ -40,6 +40,12 @@ class MatrixLieGroup:
         The ``n`` of SO(n) / SE(n).
     has_translation : bool
         True for SE(n).
+
+    Examples
+    --------
+    >>> from lie_reduce.groups import SE3, MatrixLieGroup
+    >>> issubclass(SE3, MatrixLieGroup), SE3.matrix_dim, SE3.tangent_dim
+    (True, 4, 6)
     """
 
     name: ClassVar[str]
@@ -139,6 +145,11 @@ class MatrixLieGroup:
             ``"casadi"`` gives a ``casadi.DM`` (``"casadi.SX"``/``"casadi.MX"``
             are accepted too).
 
+        Returns
+        -------
+        numpy.ndarray, casadi.DM or sympy.Matrix
+            The ``(matrix_dim, matrix_dim)`` identity matrix in that backend.
+
         Examples
         --------
         >>> from lie_reduce.groups import SE2
@@ -150,6 +161,17 @@ class MatrixLieGroup:
     @classmethod
     def compose(cls, a: Any, b: Any) -> Any:
         """Group product ``a b`` (matrix product).
+
+        Parameters
+        ----------
+        a, b : array_like, casadi or sympy matrix
+            Elements, ``(matrix_dim, matrix_dim)`` matrices; the backend is that of the
+            arguments (casadi or sympy if either is).
+
+        Returns
+        -------
+        matrix
+            The product ``a @ b`` in that backend.
 
         Examples
         --------
@@ -166,6 +188,16 @@ class MatrixLieGroup:
     @classmethod
     def inverse(cls, g: Any) -> Any:
         """Inverse in closed form, ``[[R^T, -R^T p], [0, 1]]`` (no matrix inversion).
+
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element, ``(matrix_dim, matrix_dim)``.
+
+        Returns
+        -------
+        matrix
+            ``g^{-1}`` in the backend of ``g``.
 
         Examples
         --------
@@ -187,6 +219,16 @@ class MatrixLieGroup:
     def hat(cls, xi: Any) -> Any:
         """Lie algebra matrix of a twist (translation part first).
 
+        Parameters
+        ----------
+        xi : array_like, casadi or sympy vector
+            A twist of length ``tangent_dim``, translation part first.
+
+        Returns
+        -------
+        matrix
+            The ``(matrix_dim, matrix_dim)`` algebra element ``xi^``.
+
         Examples
         --------
         >>> from lie_reduce.groups import SO3
@@ -204,6 +246,16 @@ class MatrixLieGroup:
 
         Reads the independent entries; ``X`` is assumed to lie in the algebra.
 
+        Parameters
+        ----------
+        X : array_like, casadi or sympy matrix
+            A ``(matrix_dim, matrix_dim)`` matrix of the Lie algebra.
+
+        Returns
+        -------
+        vector
+            The twist of length ``tangent_dim`` (1-D for numpy, a column otherwise).
+
         Examples
         --------
         >>> from lie_reduce.groups import SE2
@@ -216,6 +268,16 @@ class MatrixLieGroup:
     @classmethod
     def exp(cls, xi: Any) -> Any:
         """Exponential map, closed form with Taylor branches near the identity.
+
+        Parameters
+        ----------
+        xi : array_like, casadi or sympy vector
+            A twist of length ``tangent_dim`` (a scalar for SO(2)).
+
+        Returns
+        -------
+        matrix
+            The element ``exp(xi^)``, ``(matrix_dim, matrix_dim)``.
 
         Examples
         --------
@@ -230,6 +292,16 @@ class MatrixLieGroup:
     @classmethod
     def log(cls, g: Any) -> Any:
         """Logarithm (rotation angle in [0, pi]), inverse of :meth:`exp`.
+
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element, ``(matrix_dim, matrix_dim)``.
+
+        Returns
+        -------
+        vector
+            The twist ``xi`` with ``exp(xi) == g``, length ``tangent_dim``.
 
         Examples
         --------
@@ -246,6 +318,16 @@ class MatrixLieGroup:
     def adjoint(cls, g: Any) -> Any:
         """Adjoint matrix ``Ad_g`` with ``hat(Ad_g xi) = g hat(xi) g^{-1}``.
 
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element, ``(matrix_dim, matrix_dim)``.
+
+        Returns
+        -------
+        matrix
+            ``Ad_g``, ``(tangent_dim, tangent_dim)``.
+
         Examples
         --------
         >>> import numpy as np
@@ -260,6 +342,16 @@ class MatrixLieGroup:
     @classmethod
     def bracket(cls, x: Any, y: Any) -> Any:
         """Lie bracket ``vee(hat(x) hat(y) - hat(y) hat(x))``.
+
+        Parameters
+        ----------
+        x, y : array_like, casadi or sympy vector
+            Twists of length ``tangent_dim``.
+
+        Returns
+        -------
+        vector
+            The twist ``[x, y]``.
 
         Examples
         --------
@@ -278,6 +370,16 @@ class MatrixLieGroup:
 
         Built column by column from the brackets with the basis, so it is
         correct for every group by construction.
+
+        Parameters
+        ----------
+        xi : array_like, casadi or sympy vector
+            A twist of length ``tangent_dim``.
+
+        Returns
+        -------
+        matrix
+            ``ad_xi``, ``(tangent_dim, tangent_dim)``.
 
         Examples
         --------
@@ -299,6 +401,16 @@ class MatrixLieGroup:
     def basis(cls, backend: str = "numpy") -> list:
         """The algebra basis ``[hat(e_1), ..., hat(e_n)]``.
 
+        Parameters
+        ----------
+        backend : {"numpy", "casadi", "sympy"}
+            The backend of the matrices.
+
+        Returns
+        -------
+        list
+            ``tangent_dim`` algebra matrices, ``(matrix_dim, matrix_dim)`` each.
+
         Examples
         --------
         >>> from lie_reduce.groups import SE3
@@ -313,6 +425,16 @@ class MatrixLieGroup:
     def rotation(cls, g: Any) -> Any:
         """Rotation block ``R`` of an element (``g`` itself for SO groups).
 
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element, ``(matrix_dim, matrix_dim)``.
+
+        Returns
+        -------
+        matrix
+            The ``(space_dim, space_dim)`` rotation block.
+
         Examples
         --------
         >>> from lie_reduce.groups import SE2
@@ -326,6 +448,21 @@ class MatrixLieGroup:
     @classmethod
     def translation(cls, g: Any) -> Any:
         """Translation ``p`` of an SE element (1-D for numpy, a column otherwise).
+
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element of SE(2) or SE(3).
+
+        Returns
+        -------
+        vector
+            The translation, length ``space_dim``.
+
+        Raises
+        ------
+        GroupError
+            For an SO group (its elements have no translation).
 
         Examples
         --------
@@ -342,6 +479,18 @@ class MatrixLieGroup:
     @classmethod
     def from_rotation_translation(cls, R: Any, p: Any = None) -> Any:
         """Element from a rotation matrix and (for SE groups) a translation.
+
+        Parameters
+        ----------
+        R : array_like, casadi or sympy matrix
+            A ``(space_dim, space_dim)`` rotation matrix (not checked to be orthogonal).
+        p : array_like, optional
+            The translation, length ``space_dim``; required for SE groups, refused for SO groups.
+
+        Returns
+        -------
+        matrix
+            The element, ``(matrix_dim, matrix_dim)``.
 
         Examples
         --------
@@ -386,6 +535,7 @@ class MatrixLieGroup:
         Returns
         -------
         g : sympy.Matrix or casadi.SX
+            The symbolic element.
         symbols : dict
             Ordered name -> symbol (rotation row-major, then translation).
 
@@ -423,12 +573,18 @@ class MatrixLieGroup:
         Parameters
         ----------
         rng : numpy.random.Generator
+            The source of randomness.
         near : {None, "identity", "half_turn"}
             ``None``: Haar-uniform rotation, standard normal translation.
             ``"identity"``: ``exp(xi)`` with ``|xi|`` log-uniform in
             [1e-9, 1e-4] and a random direction.
             ``"half_turn"``: rotation by ``pi - d`` (``d`` log-uniform in
             [1e-9, 1e-4]) about a random axis, standard normal translation.
+
+        Returns
+        -------
+        numpy.ndarray
+            An element, ``(matrix_dim, matrix_dim)``.
 
         Examples
         --------

@@ -12,13 +12,56 @@ __all__ = ["SO3"]
 
 
 def skew(B: Any, w: list) -> Any:
-    """``w^ = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]`` (shared with SE(3))."""
+    """``w^ = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]`` (shared with SE(3)).
+
+    Parameters
+    ----------
+    B : backend namespace
+        From :func:`lie_reduce.groups._backend.get_backend` (numpy, casadi or sympy).
+    w : list
+        The three entries of the vector, scalars of that backend.
+
+    Returns
+    -------
+    matrix
+        The 3x3 skew-symmetric matrix ``w^`` with ``w^ v = w x v``.
+
+    Examples
+    --------
+    >>> from lie_reduce.groups._backend import get_backend
+    >>> skew(get_backend("numpy"), [1.0, 2.0, 3.0])
+    array([[ 0., -3.,  2.],
+           [ 3.,  0., -1.],
+           [-2.,  1.,  0.]])
+    """
     w1, w2, w3 = w
     return B.matrix([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]])
 
 
 def rotation_exp(B: Any, w: list) -> Any:
-    """Rodrigues: ``R = I + sinc(t) W + ((1 - cos t) / t^2) W^2``, ``t = |w|``."""
+    """Rodrigues: ``R = I + sinc(t) W + ((1 - cos t) / t^2) W^2``, ``t = |w|``.
+
+    Parameters
+    ----------
+    B : backend namespace
+        From :func:`lie_reduce.groups._backend.get_backend`.
+    w : list
+        The rotation vector (axis times angle in radians), three scalars of that backend.
+
+    Returns
+    -------
+    matrix
+        The 3x3 rotation matrix ``exp(w^)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from lie_reduce.groups._backend import get_backend
+    >>> rotation_exp(get_backend("numpy"), [0.0, 0.0, np.pi / 2]).round(12)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
     W = skew(B, w)
     t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
     return B.eye(3) + coef.sinc(B, t2) * W + coef.one_minus_cos(B, t2) * B.matmul(W, W)
@@ -41,6 +84,26 @@ def rotation_log(B: Any, R: Any) -> list:
       at least 1/3, so normalising it is well conditioned. The sign is fixed
       by the skew part (``a . s = sin t >= 0``); at exactly pi both signs are
       valid logs.
+
+    Parameters
+    ----------
+    B : backend namespace
+        From :func:`lie_reduce.groups._backend.get_backend`.
+    R : matrix
+        A 3x3 rotation matrix in that backend.
+
+    Returns
+    -------
+    list
+        The three entries of ``w``, scalars of that backend.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from lie_reduce.groups._backend import get_backend
+    >>> B = get_backend("numpy")
+    >>> np.round(rotation_log(B, rotation_exp(B, [0.1, 0.2, 0.3])), 12)
+    array([0.1, 0.2, 0.3])
     """
     tr = R[0, 0] + R[1, 1] + R[2, 2]
     c = (tr - 1) / 2
