@@ -36,7 +36,23 @@ _MEMO: dict = {}
 
 def file_key(path) -> tuple | None:
     """``(resolved path, modification time in ns)`` of the spec file ``path``; None when
-    ``path`` is not a path (a str or os.PathLike) naming an existing file."""
+    ``path`` is not a path (a str or os.PathLike) naming an existing file.
+
+    Parameters
+    ----------
+    path : str, os.PathLike or anything else
+        A spec file's path (YAML text, a TaskSpec or a Design give None).
+
+    Returns
+    -------
+    tuple or None
+
+    Examples
+    --------
+    >>> key = file_key("derivations/cart_line.yaml")
+    >>> key[0].endswith("cart_line.yaml"), isinstance(key[1], int), file_key("name: x")
+    (True, True, None)
+    """
     if not isinstance(path, (str, os.PathLike)) or not Path(path).is_file():
         return None
     resolved = Path(path).resolve()
@@ -45,7 +61,30 @@ def file_key(path) -> tuple | None:
 
 def per_file(path, what, build: Callable[[], object]):
     """``build()``, once per spec file ``path`` (as it is now) and ``what`` (any hashable
-    naming the thing built); ``build()`` on every call when ``path`` names no file."""
+    naming the thing built); ``build()`` on every call when ``path`` names no file.
+
+    Parameters
+    ----------
+    path : str, os.PathLike or anything else
+        The spec file the thing is derived from (see :func:`file_key`).
+    what : hashable
+        What is built (``"design"``, ``("observer", name)``, ...): one memo entry each.
+    build : callable
+        Called without arguments to derive it.
+
+    Returns
+    -------
+    object
+        What ``build()`` returned, now or on an earlier call for the same file as it is.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> per_file("derivations/cart_line.yaml", "docs", lambda: calls.append(1) or len(calls))
+    1
+    >>> per_file("derivations/cart_line.yaml", "docs", lambda: calls.append(1) or len(calls))
+    1
+    """
     key = file_key(path)
     if key is None:
         return build()
