@@ -1,7 +1,7 @@
 """What makes the cold design quick, checked for giving the same results as the slow way.
 
-* ``reduce(spec, deferred=True)`` (what ``design`` uses) leaves the section, reconstruction,
-  reduced task and controller for later and gives the same reduction when they are asked for;
+* ``reduce_base(spec)`` (what ``design`` uses) leaves the section, reconstruction, reduced
+  task and controller to ``complete()``, which gives the same reduction as ``reduce``;
 * the inverse map's branches come from an unchecked solve verified at random points: the
   same branch as sympy's checked solve, and a wrong candidate is refused;
 * ``design`` for the simulator needs no python-control (its import costs seconds).
@@ -15,24 +15,25 @@ import sympy as sp
 
 import lie_reduce
 from lie_reduce.design.feedback import _invert, _solves
+from lie_reduce.mechanics import reduce_base
+from lie_reduce.reduction import BaseReduction
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("name", ["cart_line", "cart_circle"])
-def test_deferred_reduction_is_the_reduction(name):
+@pytest.mark.parametrize("name", ["cart_line", "cart_circle", "diffdrive_circle"])
+def test_base_reduction_completes_to_the_reduction(name):
     spec = lie_reduce.load_spec(ROOT / "derivations" / f"{name}.yaml")
-    lazy = lie_reduce.reduce(spec, deferred=True)
-    assert "_later" in lazy.__dict__                                         # not yet derived
-    assert not {"controller", "subgroup", "notes"} & set(lazy.__dict__)
+    first = reduce_base(spec)
+    assert isinstance(first, BaseReduction)
+    assert not {"controller", "subgroup", "notes"} & set(vars(first))       # not derived yet
     eager = lie_reduce.reduce(spec)
-    assert lazy.to_json() == eager.to_json()
-    assert "_later" not in lazy.__dict__                                     # derived once
-    assert lazy.controller.inputs == eager.controller.inputs
-    assert lazy.notes == eager.notes
-    assert lazy.subgroup.finite_error == eager.subgroup.finite_error
-    with pytest.raises(AttributeError, match="no attribute 'no_such_part'"):
-        lazy.no_such_part
+    whole = first.complete()
+    assert whole.to_json() == eager.to_json()
+    assert (first.base, first.reduced, first.chart) == (whole.base, whole.reduced, whole.chart)
+    assert whole.controller.inputs == eager.controller.inputs
+    assert whole.notes == eager.notes
+    assert whole.subgroup.finite_error == eager.subgroup.finite_error
 
 
 def _checked_invert(s, state):

@@ -37,8 +37,8 @@ from lie_reduce.design.roa import (NoTaskPoint, RegionOfAttraction, best_scaled_
 from lie_reduce.design.robust import RobustForm, robust_normal_form
 from lie_reduce.design.routh_hurwitz import robust_analysis
 from lie_reduce.errors import SpecError
-from lie_reduce.mechanics import reduce
-from lie_reduce.reduction import Reduction
+from lie_reduce.mechanics import reduce_base
+from lie_reduce.reduction import BaseReduction
 from lie_reduce.reduction.dynamics import NotInBase, express_in_base
 
 __all__ = ["Design", "design", "cached"]
@@ -54,8 +54,9 @@ class Design:
 
     Attributes
     ----------
-    reduction : Reduction
-        The spec's reduction (``reduce(spec, deferred=True)``).
+    reduction : BaseReduction
+        The first half of the spec's reduction (``reduce_base(spec)``: B, the reduced
+        fields and the chart system); ``reduction.complete()`` is the whole one.
     options : DesignOptions
         The spec's ``design:`` and ``uncertain:`` blocks.
     input_name : str
@@ -102,7 +103,7 @@ class Design:
     >>> d.input_name, d.linearization.coordinates, d.K.round(6).tolist(), d.region
     ('w', (y, sin(theta)), [[1.1, 2.1]], None)
     """
-    reduction: Reduction
+    reduction: BaseReduction
     options: DesignOptions
     input_name: str
     system: tuple                   # (drift, input field) in the state of the linearisation
@@ -194,7 +195,7 @@ def _check_ekf_lengths(options, n: int, spec) -> None:
                               field=f"design.{key}")
 
 
-def _system(red: Reduction):
+def _system(red: BaseReduction):
     """The single-input system and output to design for: the chart's if any, else B's."""
     spec = red.spec
     if not spec.output or len(spec.output) != 1:
@@ -279,9 +280,9 @@ def design(spec, regions: bool = True) -> Design:
     lie_reduce.design.DesignError: derivations/cart_line.yaml: output: design needs one ...
     """
     spec = as_spec(spec)
-    # the reduction's section, reconstruction and controller are not used here: computed
-    # when something (the report, render) asks for them
-    red = reduce(spec, deferred=True)
+    # the reduction's section, reconstruction and controller are not used here: derived by
+    # red.complete() where something asks for them
+    red = reduce_base(spec)
     options = read_options(spec)
     state, drift, name, field, h = _system(red)
     try:

@@ -48,15 +48,17 @@ from lie_reduce.expressions import parse_expression
 from lie_reduce.mechanics.backstepping import Backstepping, backstep
 from lie_reduce.mechanics.lagrangian import ShapeReduction, lagrangian_reduction
 from lie_reduce.mechanics.model import MechanicalModel, read_model
-from lie_reduce.reduction import Reduction
+from lie_reduce.reduction import BaseReduction, Reduction
 from lie_reduce.reduction import reduce as reduce_kinematics
+from lie_reduce.reduction import reduce_base as reduce_kinematics_base
 from lie_reduce.spec import Twist
 
 __all__ = ["Backstepping", "MechanicalModel", "ShapeReduction", "backstep", "kinematic_spec",
-           "lagrangian_reduction", "mechanical_reduction", "read_model", "reduce"]
+           "lagrangian_reduction", "mechanical_reduction", "read_model", "reduce",
+           "reduce_base"]
 
 
-def reduce(spec, deferred: bool = False) -> Reduction:
+def reduce(spec) -> Reduction:
     """Derive the task-induced reduction of any spec and a certified controller on B.
 
     A spec with a ``mechanics:`` block goes through :func:`mechanical_reduction` (its
@@ -65,9 +67,7 @@ def reduce(spec, deferred: bool = False) -> Reduction:
     Parameters
     ----------
     spec : TaskSpec, path or YAML text
-    deferred : bool
-        As for :func:`lie_reduce.reduction.reduce`, for a kinematic spec (a mechanical one is
-        always reduced whole: its backstepping needs the controller).
+        The spec to reduce.
 
     Returns
     -------
@@ -77,12 +77,45 @@ def reduce(spec, deferred: bool = False) -> Reduction:
     ------
     SpecError
         As :func:`lie_reduce.reduction.reduce`, and for a malformed ``mechanics:`` block.
+
+    Examples
+    --------
+    >>> reduce("derivations/diffdrive_circle.yaml").shape.backstepping.certified
+    True
     """
     spec = as_spec(spec)
     if "mechanics" in spec.blocks:
         # Lagrangian reduction first; the derived kinematics go through the rest (5.5)
         return mechanical_reduction(spec)
-    return reduce_kinematics(spec, deferred)
+    return reduce_kinematics(spec)
+
+
+def reduce_base(spec) -> BaseReduction:
+    """What ``design`` needs of :func:`reduce`: B, the reduced fields and the chart system.
+
+    A kinematic spec gets :func:`lie_reduce.reduction.reduce_base` (the rest derived on
+    :meth:`~lie_reduce.reduction.BaseReduction.complete`); a mechanical one is reduced whole
+    (its backstepping needs the controller), and ``complete()`` returns that reduction.
+
+    Parameters
+    ----------
+    spec : TaskSpec, path or YAML text
+        The spec to reduce.
+
+    Returns
+    -------
+    BaseReduction
+
+    Examples
+    --------
+    >>> reduce_base("derivations/cart_line.yaml").base.dim
+    2
+    """
+    spec = as_spec(spec)
+    if "mechanics" in spec.blocks:
+        whole = mechanical_reduction(spec)
+        return BaseReduction(whole.spec, whole.base, whole.reduced, whole.chart, lambda: whole)
+    return reduce_kinematics_base(spec)
 
 
 def _twist(entries, spec) -> Twist:

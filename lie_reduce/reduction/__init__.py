@@ -22,8 +22,8 @@ k*r2 - r3
 """
 from __future__ import annotations
 
-import threading
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import sympy as sp
 
@@ -44,13 +44,7 @@ from lie_reduce.reduction.section import (Reconstruction, Section, build_section
 from lie_reduce.reduction.subgroup import Subgroup, finite_invariance_error, task_subgroup
 from lie_reduce.spec import TaskSpec
 
-__all__ = ["Reduction", "reduce"]
-
-#: the parts of a Reduction that ``design`` does not use: ``reduce(spec, deferred=True)``
-#: derives them on first access (lie-reduce simulate never asks for them)
-_DEFERRED = ("subgroup", "section", "reconstruction", "task_reduced", "controller", "notes")
-_DEFERRED_LOCK = threading.RLock()
-
+__all__ = ["BaseReduction", "Reduction", "reduce", "reduce_base"]
 
 @dataclass(frozen=True)
 class Reduction:
@@ -87,42 +81,64 @@ class Reduction:
             out["shape"] = self.shape.to_json()
         return out
 
-    @classmethod
-    def deferred(cls, spec, base, reduced, chart, later) -> "Reduction":
-        """A Reduction whose subgroup (with its finite check), section, reconstruction,
-        task_reduced, controller and notes are ``later()`` (a tuple in that order), computed
-        once, on first access of any of them."""
-        red = object.__new__(cls)
-        for name, value in (("spec", spec), ("base", base), ("reduced", reduced),
-                            ("chart", chart), ("shape", None), ("_later", later)):
-            object.__setattr__(red, name, value)
-        return red
-
-    def __getattr__(self, name):
-        # reached only for an attribute not set: a deferred part not computed yet
-        later = self.__dict__.get("_later")
-        if name not in _DEFERRED or later is None:
-            raise AttributeError(f"'Reduction' object has no attribute {name!r}")
-        with _DEFERRED_LOCK:
-            if name not in self.__dict__:
-                for key, value in zip(_DEFERRED, later()):
-                    object.__setattr__(self, key, value)
-                object.__delattr__(self, "_later")
-        return self.__dict__[name]
 
 
-def reduce(spec, deferred: bool = False) -> Reduction:
+@dataclass(frozen=True)
+class BaseReduction:
+    """The first half of a reduction: the spec, B, the reduced fields and the chart system,
+    which is all ``design`` uses; :meth:`complete` derives the rest.
+
+    Attributes
+    ----------
+    spec : TaskSpec
+        The spec reduced.
+    base : BaseSpace
+        B = G/H: projection, coordinates, constraints.
+    reduced : ReducedSystem
+        The reduced fields on B.
+    chart : ChartReduction or None
+        The chart system, for a spec with ``chart:``.
+    completion : callable
+        ``completion()`` is the whole :class:`Reduction`: the subgroup's finite check, the
+        section, reconstruction, reduced task, controller and notes, about half of the planar
+        needle's reduction (derived anew at every call).
+
+    Examples
+    --------
+    >>> first = reduce_base("derivations/cart_line.yaml")
+    >>> first.base.coordinates, first.complete().controller.inputs["w"]
+    ((r1, r2, r3), k*r2 - r3)
+    """
+
+    spec: TaskSpec
+    base: BaseSpace
+    reduced: ReducedSystem
+    chart: ChartReduction | None
+    completion: Callable[[], Reduction] = field(repr=False, compare=False)
+
+    def complete(self) -> Reduction:
+        """The whole reduction (what :func:`reduce` returns).
+
+        Returns
+        -------
+        Reduction
+
+        Examples
+        --------
+        >>> reduce_base("derivations/cart_line.yaml").complete().subgroup.dim
+        1
+        """
+        return self.completion()
+
+
+def reduce(spec) -> Reduction:
     """Derive the task-induced reduction of a spec and a certified controller on B.
 
     Parameters
     ----------
     spec : TaskSpec, path or YAML text
-    deferred : bool
-        Derive the subgroup's finite check, the section, reconstruction, reduced task and
-        controller (and the notes about them) only when first asked for: ``design`` needs the
-        base space, the reduced fields and the chart only, and the rest is about half of the
-        planar needle's reduction. The results are the same; an error in a deferred part is
-        raised on that access.
+        A kinematic spec (one with ``mechanics:`` is reduced by
+        :func:`lie_reduce.mechanics.reduce`).
 
     Returns
     -------
@@ -133,6 +149,37 @@ def reduce(spec, deferred: bool = False) -> Reduction:
     SpecError
         For a constant task, a projection from the spec that is not H-invariant or has the
         wrong rank, a chart whose coordinates do not reduce.
+
+    Examples
+    --------
+    >>> reduce("derivations/cart_line.yaml").base.projection
+    (R11, R12, p2)
+    """
+    return reduce_base(spec).complete()
+
+
+def reduce_base(spec) -> BaseReduction:
+    """The first half of :func:`reduce`: H, B, the reduced fields and the chart system.
+
+    Parameters
+    ----------
+    spec : TaskSpec, path or YAML text
+        A kinematic spec.
+
+    Returns
+    -------
+    BaseReduction
+        Its :meth:`~BaseReduction.complete` gives the whole :class:`Reduction`.
+
+    Raises
+    ------
+    SpecError
+        As :func:`reduce`, for what this half derives.
+
+    Examples
+    --------
+    >>> reduce_base("derivations/cart_line.yaml").reduced.inputs["w"]
+    (r2, -r1, 0)
     """
     spec = as_spec(spec)
     if "mechanics" in spec.blocks and not spec.inputs:
@@ -141,11 +188,11 @@ def reduce(spec, deferred: bool = False) -> Reduction:
         raise SpecError("a spec with 'mechanics:' has no inputs until its kinematics are "
                         "derived: reduce it with lie_reduce.reduce (lie_reduce.mechanics)",
                         file=spec.file, field="mechanics")
-    return _reduce_task(spec, deferred)
+    return _reduce_task(spec)
 
 
-def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
-    """The task reduction of a kinematic spec (the body of :func:`reduce`)."""
+def _reduce_task(spec: TaskSpec) -> BaseReduction:
+    """The task reduction of a kinematic spec (the body of :func:`reduce_base`)."""
     group = spec.group
     params = tuple(spec.parameter_symbols().values())
     phi = spec.task_sympy()
@@ -165,7 +212,7 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
     reduced = reduce_fields(B_work, group, drift, inputs,
                             section_work if B.source == "moving frame" else None)
 
-    def later():
+    def complete() -> Reduction:
         """H with its finite check, reconstruction, phi_B, controller, notes: what design
         does not use."""
         checked = replace(H, finite_error=finite_invariance_error(phi, group, H,
@@ -191,20 +238,16 @@ def _reduce_task(spec: TaskSpec, deferred: bool = False) -> Reduction:
                                  section_work, late_notes, shift)
         if controller is not None:
             late_notes.extend(controller.notes)
-        return checked, section, rec, phi_B, controller, tuple(late_notes)
+        return Reduction(spec, checked, B, section, reduced, rec, phi_B, controller, chart,
+                         tuple(late_notes))
 
-    if not deferred:
-        checked, section, rec, phi_B, controller, all_notes = later()
     chart = None
     if spec.chart is not None:
         try:
             chart = reduce_chart(group, spec.chart, drift, inputs, B.projection, params)
         except SpecError as exc:
             raise exc.located(file=spec.file, field="chart") from None
-    if deferred:
-        return Reduction.deferred(spec, B, reduced, chart, later)
-    return Reduction(spec, checked, B, section, reduced, rec, phi_B, controller, chart,
-                     all_notes)
+    return BaseReduction(spec, B, reduced, chart, complete)
 
 
 def _base_and_section(spec: TaskSpec, group, H, params) -> tuple:
