@@ -43,8 +43,33 @@ def _rotation_2d(m, n):
 
 
 def rational_points(group, count: int, seed: int = 0) -> list:
-    """``count`` exact rational elements of ``group`` as dicts symbol -> Rational."""
-    rng = random.Random(seed)
+    """``count`` exact rational elements of ``group`` as dicts symbol -> Rational.
+
+    The points of a seed are a fixed stream (the first ``count`` of it), kept per group and
+    seed: the fits ask for the same points again for every field and degree.
+    """
+    stream = _point_stream(group, seed)
+    while len(stream.points) < count:
+        stream.extend()
+    return [dict(point) for point in stream.points[:count]]
+
+
+class _PointStream:
+    """The rational points of one group and seed, drawn as far as asked so far."""
+
+    def __init__(self, group, seed: int):
+        self.group, self.rng, self.points = group, random.Random(seed), []
+
+    def extend(self) -> None:
+        self.points.extend(_draw_points(self.group, self.rng, 16))
+
+
+@lru_cache(maxsize=None)
+def _point_stream(group, seed: int) -> _PointStream:
+    return _PointStream(group, seed)
+
+
+def _draw_points(group, rng, count: int) -> list:
     symbols, _g = group_symbols(group)
     n = group.space_dim
     points = []
