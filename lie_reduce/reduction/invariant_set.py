@@ -277,16 +277,37 @@ class NumericSet:
     """
 
     def __init__(self, system, coords):
-        scaled = [P / _largest_coefficient(P, coords) for P in system]
-        self.n, self.m = len(coords), len(scaled)
-        self._f = numeric_function(scaled, coords)
-        self._jac = numeric_function(list(sp.Matrix(scaled).jacobian(list(coords))), coords)
+        self.n, self.m = len(coords), len(system)
+        # all terms of all equations as one exponent array with float coefficients and the
+        # row each belongs to, evaluated by numpy at once, and so the Jacobian's columns: the
+        # symbolic Jacobian and lambdify of the LaSalle equations cost seconds on SE(3)
+        exponents, coeffs, rows = [], [], []
+        for i, P in enumerate(system):
+            poly = sp.Poly(P, *coords)
+            c = np.array([float(x) for x in poly.coeffs()])
+            exponents += poly.monoms()
+            coeffs.append(c / max(np.max(np.abs(c)), 1e-300))
+            rows += [i] * len(c)
+        E = np.array(exponents, dtype=float).reshape(-1, self.n)
+        c, rows = np.concatenate(coeffs) if coeffs else np.zeros(0), np.array(rows, dtype=int)
+        self._value = (E, c, rows)
+        self._columns = []
+        for j in range(self.n):
+            has = E[:, j] > 0
+            lowered = E[has].copy()
+            lowered[:, j] -= 1
+            self._columns.append((lowered, c[has] * E[has, j], rows[has]))
+
+    def _sum(self, terms, x) -> np.ndarray:
+        E, c, rows = terms
+        return np.bincount(rows, weights=c * np.prod(x ** E, axis=1), minlength=self.m)
 
     def residual(self, x) -> np.ndarray:
-        return self._f(*x)
+        return self._sum(self._value, np.asarray(x, dtype=float))
 
     def jacobian(self, x) -> np.ndarray:
-        return self._jac(*x).reshape(self.m, self.n)
+        x = np.asarray(x, dtype=float)
+        return np.stack([self._sum(col, x) for col in self._columns], axis=1)
 
     def project(self, start, iterations: int = 80):
         """A point of the set reached from ``start`` by Gauss-Newton with minimum-norm steps,
@@ -342,11 +363,6 @@ class NumericSet:
             y = self.project(x + eps * v)
             moves.append((y - x) / eps if y is not None else np.zeros(self.n))
         return int(np.sum(np.linalg.svd(np.array(moves), compute_uv=False) > 0.5))
-
-
-def _largest_coefficient(P, coords) -> float:
-    coeffs = [abs(complex(c)) for c in sp.Poly(P, *coords).coeffs()]
-    return max(max(coeffs), 1e-300)
 
 
 # ----------------------------------------------------------------------------- equilibria
