@@ -41,6 +41,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 STAGES = ("lie_reduce.groups", "lie_reduce.expressions", "lie_reduce.charts", "lie_reduce.trig",
+          "lie_reduce.integrators",
           "lie_reduce.spec", "lie_reduce.reduction", "lie_reduce.mechanics", "lie_reduce.design",
           "lie_reduce.observers", "lie_reduce.planning", "lie_reduce.kbvs", "lie_reduce.codegen",
           "lie_reduce.simulation", "lie_reduce.studies", "lie_reduce.report")
@@ -62,8 +63,6 @@ NOT_YET_DOCUMENTED = {
     "lie_reduce.codegen.observer": "not written yet: most of it compiles and loads C, which an "
                                    "example must not do",
     "lie_reduce.codegen.functions": _NOT_WRITTEN,
-    "lie_reduce.codegen.torque": "not written yet: its generator gets a template of its own "
-                                 "(issue 18, part 4), its docstrings with it",
     "lie_reduce.codegen.pose": _NOT_WRITTEN,
     "lie_reduce.codegen.writer": _NOT_WRITTEN,
     "lie_reduce.planning": _NOT_WRITTEN,

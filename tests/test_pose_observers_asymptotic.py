@@ -13,7 +13,7 @@ import lie_reduce
 from c_helpers import assert_compiles_strictly
 from lie_reduce.errors import SpecError
 from lie_reduce.studies import asymptotic as study
-from lie_reduce.observers.coupled import coupled_observer
+from lie_reduce.observers.coupled import CoupledObserver, coupled_observer
 from lie_reduce.observers.immersion import ImmersionError, derive_immersion
 from lie_reduce.observers.options import read_observer_options
 from lie_reduce.observers.system import SampledSystem
@@ -62,6 +62,24 @@ def test_immersion_rates_match_the_exact_motion(obs, spec):
         hbar = phi(*q0[obs.h_index])
         model = rates(*q0[obs.r_index], *hbar, u)
         assert np.allclose(fd, model, atol=1e-7), (fd, model)
+
+
+def test_fiber_prediction_uses_the_ekfs_integrator(obs):
+    """design.ekf_integrator steps the fiber model too (it was RK4 whatever the spec said)."""
+    text = open(SPEC).read().replace("  ekf_substeps: 1 ",
+                                     "  ekf_integrator: euler\n  ekf_substeps: 1 ")
+    euler = CoupledObserver(lie_reduce.parse_spec(text))
+    assert (euler.integrator, euler.planar.ekf.integrator) == ("euler", "euler")
+    assert obs.integrator == "rk4"
+    im = obs.immersion
+    rates = _numeric(obs, list(im.A * sp.Matrix(im.symbols) + im.b),
+                     [*obs.state_symbols, *im.symbols, *im.inputs])
+    r, hbar, u = np.array([1.0, 0.2, 0.7]), np.array([0.9, 0.4, 2.0, -1.0]), 0.1
+    step = hbar + obs.step_size * np.asarray(rates(*r, *hbar, u), dtype=float).ravel()
+    by_euler = np.asarray(euler.predict_function(r, hbar, u), dtype=float).ravel()
+    by_rk4 = np.asarray(obs.predict_function(r, hbar, u), dtype=float).ravel()
+    assert np.allclose(by_euler, step, rtol=0, atol=1e-12)
+    assert np.max(np.abs(by_rk4 - step)) > 1e-6
 
 
 def test_4_13_scales_rows_not_columns(obs):

@@ -21,7 +21,7 @@ import numpy as np
 
 from lie_reduce.codegen.config import CFLAGS, CodegenResult
 
-__all__ = ["CompiledController", "compile_shared", "load"]
+__all__ = ["CompiledController", "compile_shared", "compile_result", "load"]
 
 
 def compiler() -> str:
@@ -88,11 +88,37 @@ class CompiledController:
         return s, (float(u[0]) if self.n_input == 1 else u), int(code)
 
 
+def compile_result(result: CodegenResult, build_dir=None, flags=CFLAGS,
+                   prefix: str = "lie_reduce_cg_") -> Path:
+    """Compile a code generation result's sources into one shared library.
+
+    The one compile step of :func:`load` and of the observer's ``load_observer``: the
+    library is ``lib<name>_<observer>.so``, built with the result's folder on the include
+    path.
+
+    Parameters
+    ----------
+    result : CodegenResult
+        What ``codegen`` wrote (its ``c_sources``, ``out_dir``, ``name``, ``observer``).
+    build_dir : path-like, optional
+        Where the library goes (created if missing); a fresh temporary directory if omitted.
+    flags : sequence of str
+        The compiler flags (default :data:`~lie_reduce.codegen.config.CFLAGS`).
+    prefix : str
+        The name prefix of the temporary directory.
+
+    Returns
+    -------
+    pathlib.Path
+        The shared library.
+    """
+    build = Path(build_dir) if build_dir else Path(tempfile.mkdtemp(prefix=prefix))
+    build.mkdir(parents=True, exist_ok=True)
+    return compile_shared(result.c_sources, build / f"lib{result.name}_{result.observer}.so",
+                          flags, extra=(f"-I{result.out_dir}",))
+
+
 def load(result: CodegenResult, build_dir=None, flags=CFLAGS) -> CompiledController:
     """Compile ``result``'s sources into a shared library (in a fresh temporary directory
     unless ``build_dir`` is given) and load it."""
-    build = Path(build_dir) if build_dir else Path(tempfile.mkdtemp(prefix="lie_reduce_cg_"))
-    build.mkdir(parents=True, exist_ok=True)
-    lib = compile_shared(result.c_sources, build / f"lib{result.name}_{result.observer}.so",
-                         flags, extra=(f"-I{result.out_dir}",))
-    return CompiledController(lib, result)
+    return CompiledController(compile_result(result, build_dir, flags), result)

@@ -36,12 +36,13 @@ import numpy as np
 
 from lie_reduce.codegen.config import CFLAGS, CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import controller_functions
-from lie_reduce.codegen.loader import CompiledController, compile_shared
+from lie_reduce.codegen.loader import CompiledController, compile_result
 from lie_reduce.codegen.templates import (FLIP_DECLARATION, FLIP_DEFINITION, HEADER_OBSERVER,
                                           SOURCE_OBSERVER)
 from lie_reduce.codegen.writer import _docs as planar_docs
 from lie_reduce.codegen.writer import write
 from lie_reduce.design.cache import per_file
+from lie_reduce.integrators import METHOD_NAMES
 from lie_reduce.observers.coupled import CoupledObserver, coupled_observer
 from lie_reduce.observers.flip import flip_state_function, read_flip
 
@@ -153,7 +154,8 @@ def _docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
     observer_doc = (f"coupled reduced/fiber observer (thesis 4.3.3). Reduced: the planar "
                     f"controller's {base['observer_doc']} Fiber: ({', '.join(im.fiber)}) "
                     f"immersed as hbar = ({', '.join(im.names)}), d hbar/dl = A(r) hbar; one "
-                    f"sample predicts hbar with the reduced estimate and held input (RK4), then "
+                    f"sample predicts hbar with the reduced estimate and held input "
+                    f"({METHOD_NAMES[obs.integrator]}), then "
                     f"hbar += L (y_fiber - C hbar), L from {gains}; the pose is the chart "
                     f"element at (r_hat, phi^-1(hbar)), angles by atan2.")
     return {**base, "observer_doc": observer_doc, "meas_doc": meas,
@@ -182,14 +184,18 @@ def _flip_docs(functions: ObserverFunctions, config: CodegenConfig) -> dict:
             "flip_def": FLIP_DEFINITION.substitute(subst)}
 
 
+#: a coefficient this close to 0 (or to +-1) is written as absent (or as a bare sign)
+_PRINTED_EXACT = 1e-12
+
+
 def _affine_text(row, offset, names) -> str:
     terms = []
     for a, nm in zip(row, names):
-        if abs(a) < 1e-12:
+        if abs(a) < _PRINTED_EXACT:
             continue
-        terms.append(("-" if a < 0 else "+") + ("" if abs(abs(a) - 1) < 1e-12 else
+        terms.append(("-" if a < 0 else "+") + ("" if abs(abs(a) - 1) < _PRINTED_EXACT else
                                                 f"{abs(a):.6g} ") + nm)
-    if abs(offset) > 1e-12:
+    if abs(offset) > _PRINTED_EXACT:
         terms.append(f"{offset:+.6g}")
     text = " ".join(terms).lstrip("+").strip() or "0"
     return text.replace(" +", " + ").replace(" -", " - ")
@@ -242,11 +248,7 @@ class CompiledObserver(CompiledController):
 
 def load_observer(result: CodegenResult, build_dir=None, flags=CFLAGS) -> CompiledObserver:
     """Compile and load a :func:`codegen_observer` result."""
-    build = Path(build_dir) if build_dir else Path(tempfile.mkdtemp(prefix="lie_reduce_obs_"))
-    build.mkdir(parents=True, exist_ok=True)
-    lib = compile_shared(result.c_sources, build / f"lib{result.name}_{result.observer}.so",
-                         flags, extra=(f"-I{result.out_dir}",))
-    return CompiledObserver(lib, result)
+    return CompiledObserver(compile_result(result, build_dir, flags, "lie_reduce_obs_"), result)
 
 
 def compiled_observer(obs) -> CompiledObserver:

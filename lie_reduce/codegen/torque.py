@@ -21,30 +21,50 @@ Skipped in the doctest run for its time (``tests/test_mechanics_loop.py`` runs t
 """
 from __future__ import annotations
 
-from string import Template
-
 import casadi
 import sympy as sp
 
 from lie_reduce.bridge import casadi_function
 from lie_reduce.codegen.pose import STATIC, CodegenError, PoseFunctions
-from lie_reduce.codegen.templates import HEADER_POSE, SOURCE_POSE
+from lie_reduce.codegen.templates import HEADER_TORQUE, SOURCE_POSE
 
-#: the reduce path's header, with the measurement and input lines of a torque controller
-HEADER_TORQUE = Template(HEADER_POSE.template
-                         .replace("measurement: the full pose, R row-major then p",
-                                  "measurement: the pose, R row-major then p, then the shape "
-                                  "and the shape velocities")
-                         .replace("input, in the order of the spec's inputs",
-                                  "input: the torques, in the order of mechanics.torques")
-                         .replace("each sample: read the pose g, then",
-                                  "each sample: read the pose, shape and shape velocities "
-                                  "into g, then"))
 TEMPLATES = (HEADER_TORQUE, SOURCE_POSE)
 
 
 def torque_functions(reduction, name: str | None = None) -> PoseFunctions:
-    """``init`` and ``step`` of ``reduction``'s backstepping torque law (CasADi)."""
+    """``init`` and ``step`` of ``reduction``'s backstepping torque law (CasADi).
+
+    Parameters
+    ----------
+    reduction : Reduction
+        The reduction of a mechanical spec (:func:`lie_reduce.mechanics.reduce`) whose shape
+        stage certified a backstepping law (``reduction.shape.backstepping``).
+    name : str, optional
+        The controller's C name (default: the spec's name).
+
+    Returns
+    -------
+    PoseFunctions
+        ``step`` ``(meas) -> (torque)`` with ``meas`` the pose (R row-major, then p), the
+        shape and the shape velocities; ``init`` ``(meas0) -> (state)``, one unused double.
+
+    Raises
+    ------
+    CodegenError
+        When the reduction has no certified kinematic controller to backstep.
+
+    Examples
+    --------
+    >>> from lie_reduce.design.cache import per_file
+    >>> from lie_reduce.mechanics import reduce
+    >>> spec = "derivations/diffdrive_circle.yaml"
+    >>> reduction = per_file(spec, "reduction", lambda: reduce(spec))   # one per process
+    >>> functions = torque_functions(reduction)
+    >>> functions.n_meas, functions.n_input, functions.step.name()
+    (10, 2, 'diffdrive_circle_none_step')
+    >>> functions.inputs
+    ('tau1', 'tau2')
+    """
     spec = reduction.spec
     shape = reduction.shape
     if shape is None or shape.backstepping is None:
@@ -73,7 +93,34 @@ def torque_functions(reduction, name: str | None = None) -> PoseFunctions:
 
 
 def torque_docs(functions: PoseFunctions, config) -> dict:
-    """The header's documentation: measurement and torque layout, units, the law."""
+    """The header's documentation: measurement and torque layout, units, the law.
+
+    Parameters
+    ----------
+    functions : PoseFunctions
+        What :func:`torque_functions` built.
+    config : CodegenConfig
+        Its ``time_unit`` names the rates' unit.
+
+    Returns
+    -------
+    dict
+        The fields of :data:`~lie_reduce.codegen.templates.HEADER_TORQUE` that describe this
+        controller (``observer_doc``, ``meas_doc``, ``input_doc``, ``parameter_doc``, ...).
+
+    Examples
+    --------
+    >>> from lie_reduce.codegen.config import CodegenConfig
+    >>> from lie_reduce.design.cache import per_file
+    >>> from lie_reduce.mechanics import reduce
+    >>> spec = "derivations/diffdrive_circle.yaml"
+    >>> reduction = per_file(spec, "reduction", lambda: reduce(spec))   # one per process
+    >>> docs = torque_docs(torque_functions(reduction), CodegenConfig())
+    >>> print(docs["input_doc"].splitlines()[0])
+     *   input[0] = tau1, the generalized force on sigma1
+    >>> docs["init_doc"]
+    'state[0] = 0; meas0 is not read.'
+    """
     red = functions.reduction
     spec, shape = red.spec, red.shape
     bs, model = shape.backstepping, shape.model

@@ -14,6 +14,7 @@ from lie_reduce.codegen.config import CodegenConfig, CodegenResult
 from lie_reduce.codegen.functions import ControllerFunctions
 from lie_reduce.codegen.rewrite import cheapen
 from lie_reduce.codegen.templates import HEADER, MAKEFILE, SOURCE
+from lie_reduce.integrators import METHOD_NAMES
 
 CASADI_OPTIONS = {"with_header": True, "casadi_int": "int", "casadi_real": "double",
                   "main": False, "mex": False, "with_mem": False, "verbose": False}
@@ -22,8 +23,6 @@ _DEFINITION = re.compile(r"^(static int casadi_f\d+|CASADI_SYMBOL_EXPORT [\w* ]+
                          r"\(([^)]*)\)\s*\{\s*$")
 
 
-#: how the header names the EKF's integrator
-_INTEGRATOR_NAMES = {"rk4": "RK4", "midpoint": "midpoint (RK2)", "euler": "Euler"}
 
 
 def _mark_parameters_used(text: str) -> str:
@@ -79,7 +78,7 @@ def _docs(design, functions: ControllerFunctions, config: CodegenConfig) -> dict
     state = ", ".join(map(str, fl.state))
     if functions.observer == "ekf":
         P0 = ref.ekf.initial_covariance
-        method = _INTEGRATOR_NAMES[ref.ekf.integrator]
+        method = METHOD_NAMES[ref.ekf.integrator]
         theta = ", ".join(map(str, ref.estimated))
         adapt = (f" and the parameter(s) {theta} as constant states (estimated; s, a and b "
                  f"are evaluated at the estimate)" if ref.estimated else "")

@@ -208,10 +208,7 @@ def _system(red: Reduction):
         state = tuple(sp.Symbol(c, real=True) for c in chart.reduced_coordinates)
         g = spec.chart.element()
         _g, symbols = spec.group.symbolic_element("sympy")
-        n = spec.group.space_dim
-        entries = [g[i, j] for i in range(n) for j in range(n)]
-        if spec.group.has_translation:
-            entries += [g[i, n] for i in range(n)]
+        entries = spec.group.flatten(g)
         h = sp.simplify(output.xreplace(dict(zip(symbols.values(), entries))))
         if not h.free_symbols <= set(state) | set(spec.parameter_symbols().values()):
             raise DesignError(f"the output {output} depends on chart coordinates outside the "

@@ -25,10 +25,11 @@ import numpy as np
 from lie_reduce.bridge import casadi_function
 from lie_reduce.design import _linear
 from lie_reduce.design._control import control
+from lie_reduce.integrators import integrate
 
 __all__ = ["DiscreteModel", "FeedbackGain", "ObserverGains", "ExtendedKalmanFilter",
            "discretize", "state_feedback", "discrete_feedback", "luenberger_lqg",
-           "saturate_estimate"]
+           "saturate_estimate", "uniform_noise_variance"]
 
 
 def _jsonable(value):
@@ -291,6 +292,31 @@ def _van_loan(A, Qc, step):
     return (Qd + Qd.T) / 2
 
 
+def uniform_noise_variance(bound: float) -> float:
+    """The variance ``bound**2 / 3`` of noise uniform on ``[-bound, bound]``.
+
+    The measurement noise of a spec (``design.noise``) is a bound: every Kalman filter of the
+    package (the EKF, the stationary gains of (3.8), the coupled observer's fiber gains)
+    takes this variance for it.
+
+    Parameters
+    ----------
+    bound : float
+        The noise bound ``b``.
+
+    Returns
+    -------
+    float
+        ``b**2 / 3``.
+
+    Examples
+    --------
+    >>> uniform_noise_variance(3.0)
+    3.0
+    """
+    return bound ** 2 / 3
+
+
 def luenberger_lqg(A, C, noise_bound: float, step: float, process, G=None) -> ObserverGains:
     """Observer gains for (3.8) as a stationary Kalman filter.
 
@@ -327,7 +353,7 @@ def luenberger_lqg(A, C, noise_bound: float, step: float, process, G=None) -> Ob
     Qc = np.atleast_2d(np.asarray(process, dtype=float))
     if Qc.size == 1:
         Qc = float(Qc.ravel()[0]) * np.eye(G.shape[1])
-    var = noise_bound ** 2 / 3.0
+    var = uniform_noise_variance(noise_bound)
     Rd = var * np.eye(C.shape[0])
     L = _linear.lqe(A, G, C, Qc, Rd * step)
     model = discretize(A, np.zeros((n, 1)), C, step)
@@ -383,25 +409,6 @@ def _joseph(q, P, innovation, H, R, solve, eye):
     K = solve(H @ P @ H.T + R, H @ P).T
     IKH = eye - K @ H
     return q + K @ innovation, IKH @ P @ IKH.T + K @ R @ K.T
-
-
-def _rk4(rhs, z, dt):
-    k1 = rhs(z)
-    k2 = rhs(z + dt / 2 * k1)
-    k3 = rhs(z + dt / 2 * k2)
-    k4 = rhs(z + dt * k3)
-    return z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def _midpoint(rhs, z, dt):
-    return z + dt * rhs(z + dt / 2 * rhs(z))
-
-
-def _euler(rhs, z, dt):
-    return z + dt * rhs(z)
-
-
-_STAGES = {"rk4": _rk4, "midpoint": _midpoint, "euler": _euler}
 
 
 class ExtendedKalmanFilter:
@@ -466,12 +473,8 @@ class ExtendedKalmanFilter:
         h = casadi_function("output", outputs, coordinates, params)
         q, u = casadi.SX.sym("q", n), casadi.SX.sym("u")
         rhs = lambda z: f(z) + g(z) * u  # noqa: E731  (u constant over the step: ZOH)
-        if integrator not in _STAGES:
-            raise ValueError(f"unknown integrator {integrator!r} (known: {', '.join(_STAGES)})")
+        z = integrate(rhs, q, self.step_size, self.substeps, integrator)
         self.integrator = integrator
-        z, dt = q, self.step_size / self.substeps
-        for _ in range(self.substeps):
-            z = _STAGES[integrator](rhs, z, dt)
         A, y = casadi.jacobian(z, q), h(q)
         H = casadi.jacobian(y, q)
         F = casadi.Function

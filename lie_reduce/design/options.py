@@ -9,13 +9,14 @@ from dataclasses import dataclass
 
 from lie_reduce.errors import SpecError
 from lie_reduce.expressions import parse_expression
+from lie_reduce.integrators import METHODS
 
 DESIGN_FIELDS = ("step", "poles", "lqr", "observer", "observer_poles", "noise", "process_noise",
                  "input_limit", "s_limit", "gains", "ekf_initial_std", "ekf_process_std",
                  "ekf_substeps", "ekf_integrator", "ekf_estimate", "demand_limits")
 OBSERVERS = ("ekf", "luenberger")
 #: one-step integrators of the EKF's model; fewer stages cost fewer trigonometric calls
-EKF_INTEGRATORS = ("rk4", "midpoint", "euler")
+EKF_INTEGRATORS = tuple(METHODS)      # ("rk4", "midpoint", "euler")
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ import sympy as sp
 
 from lie_reduce.bridge import numeric_function
 from lie_reduce.design import DesignError
-from lie_reduce.design.observers import ExtendedKalmanFilter
+from lie_reduce.design.observers import ExtendedKalmanFilter, uniform_noise_variance
 
 
 @dataclass
@@ -133,7 +133,7 @@ class ReferenceController:
         self.bounds = _bounds(fl, opt.s_limit, fixed, theta)
         if self.observer == "ekf":
             sys = design.system
-            noise_var = opt.noise ** 2 / 3             # uniform +-noise
+            noise_var = uniform_noise_variance(opt.noise)
             p0, qn = ekf_noise(design, theta)
             zeros = [0] * len(theta)                   # constant parameters: random walks
             self.ekf = ExtendedKalmanFilter(list(fl.state) + list(theta),

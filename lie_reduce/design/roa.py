@@ -20,6 +20,9 @@ import numpy as np
 
 from lie_reduce.bridge import numeric_function
 
+#: an optimiser's residual below this is a zero (of s, or of a singular factor at the optimum)
+_ZERO_RESIDUAL = 1e-9
+
 
 class NoTaskPoint(ValueError):
     """The linearising coordinates s(q) have no zero near the chart's origin."""
@@ -42,7 +45,7 @@ def task_point(fl, values: dict, starts: int = 16, seed: int = 0) -> np.ndarray:
                             xtol=1e-15, ftol=1e-15, gtol=1e-15)
         residual = float(np.max(np.abs(sol.fun)))
         least = min(least, residual)
-        if residual <= 1e-9:
+        if residual <= _ZERO_RESIDUAL:
             found.append(np.asarray(sol.x, dtype=float))
     if not found:
         raise NoTaskPoint(f"the linearising coordinates s = ({', '.join(map(str, fl.coordinates))}) "
@@ -94,7 +97,7 @@ def singular_distance(fl, values: dict, scale=None, starts: int = 24, seed: int 
             res = minimize(lambda q: float(np.sum((T * s_of_q(*q)) ** 2)), q0, method="SLSQP",
                            constraints=[{"type": "eq", "fun": lambda q: f(*q)[0]}],
                            options={"maxiter": 200, "ftol": 1e-14})
-            if res.success and abs(f(*res.x)[0]) < 1e-9:
+            if res.success and abs(f(*res.x)[0]) < _ZERO_RESIDUAL:
                 best = min(best, float(np.sqrt(res.fun)))
     return best
 

@@ -448,6 +448,40 @@ class MatrixLieGroup:
         return B.matrix([[g[i, j] for j in range(n)] for i in range(n)])
 
     @classmethod
+    def flatten(cls, g: Any) -> list:
+        """The entries of an element, ``R`` row-major then ``p`` (``R`` alone for SO groups).
+
+        The order of :meth:`symbolic_element`'s symbols, of a pose measurement and of the
+        generated controllers' ``pose`` arrays.
+
+        Parameters
+        ----------
+        g : array_like, casadi or sympy matrix
+            An element, ``(matrix_dim, matrix_dim)``; indexed as it is (no conversion), so
+            the entries keep its type.
+
+        Returns
+        -------
+        list
+            ``space_dim**2`` rotation entries, then ``space_dim`` translation entries for SE
+            groups.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from lie_reduce.groups import SE2, SO2
+        >>> [float(v) for v in SE2.flatten(np.array([[0, -1, 5], [1, 0, 6], [0, 0, 1]]))]
+        [0.0, -1.0, 1.0, 0.0, 5.0, 6.0]
+        >>> len(SO2.flatten(SO2.identity()))
+        4
+        """
+        n = cls.space_dim
+        entries = [g[i, j] for i in range(n) for j in range(n)]
+        if cls.has_translation:
+            entries += [g[i, n] for i in range(n)]
+        return entries
+
+    @classmethod
     def translation(cls, g: Any) -> Any:
         """Translation ``p`` of an SE element (1-D for numpy, a column otherwise).
 

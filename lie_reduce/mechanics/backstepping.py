@@ -23,6 +23,7 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.reduction.dynamics import reduce_fields
+from lie_reduce.reduction.invariant_set import STABILITY_TOL, null_columns
 
 
 @dataclass(frozen=True)
@@ -114,18 +115,17 @@ def _equilibria(ctl, base, r_dot, u, phi_kin, nu, values):
         if base.constraints:
             grads = np.array(sp.Matrix(base.constraints).jacobian(r).xreplace(at).evalf(),
                              dtype=float)
-            _u, s, vt = np.linalg.svd(grads)
-            T_B = vt[np.sum(s > 1e-12):].T
+            T_B = null_columns(grads, len(r))
         else:
             T_B = np.eye(len(r))
         T = np.block([[T_B, np.zeros((len(r), len(nu)))],
                       [np.zeros((len(nu), T_B.shape[1])), np.eye(len(nu))]])
         eig = np.linalg.eigvals(np.linalg.pinv(T) @ J @ T)
         re = np.real(eig)
-        if np.all(re < -1e-9):
+        if np.all(re < -STABILITY_TOL):
             kind = "stable"
-        elif np.any(re > 1e-9):
-            kind = "saddle" if np.any(re < -1e-9) else "unstable"
+        elif np.any(re > STABILITY_TOL):
+            kind = "saddle" if np.any(re < -STABILITY_TOL) else "unstable"
         else:
             kind = e.stability            # not hyperbolic: the kinematic argument decides
         out.append({"point": [float(x) for x in e.point], "nu": [float(x) for x in nu_star],

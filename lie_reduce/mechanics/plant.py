@@ -28,6 +28,7 @@ import sympy as sp
 
 from lie_reduce.bridge import numeric_function
 from lie_reduce.charts import CHARTS
+from lie_reduce.integrators import integrate
 from lie_reduce.mechanics.model import read_model
 
 #: a chart per group for the generalized coordinates when the spec names none
@@ -89,7 +90,7 @@ class ConstrainedPlant:
         # one numpy function for every piece: a call per evaluation, not one per piece
         self._pieces = numeric_function(list(Mq) + list(rhs) + list(W) + list(W_dot_qdot),
                                         args, values)
-        self._pose = numeric_function(_pose_entries(group, g), list(qg), values)
+        self._pose = numeric_function(group.flatten(g), list(qg), values)
         self._energy = numeric_function([L], args, values)
 
     # -- pieces, batched over runs ---------------------------------------------------------
@@ -151,32 +152,18 @@ class ConstrainedPlant:
     def hold_step(self, q, qdot, torque, dt: float, substeps: int = 4):
         """(q, q_dot) after ``dt`` with ``torque`` held (zero-order hold), by classical RK4
         in ``substeps`` steps: the plant of a sampled controller."""
-        h = dt / substeps
         x = np.concatenate([q, qdot], axis=1)
         n = self.n_q
 
         def f(x):
             return np.concatenate([x[:, n:], self.acceleration(x[:, :n], x[:, n:], torque)[0]],
                                   axis=1)
-        for _ in range(substeps):
-            k1 = f(x)
-            k2 = f(x + h / 2 * k1)
-            k3 = f(x + h / 2 * k2)
-            k4 = f(x + h * k3)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x = integrate(f, x, dt, substeps, "rk4")
         return x[:, :n], x[:, n:]
 
     def constraint_violation(self, q, qdot) -> np.ndarray:
         """|W(q) q_dot| per run."""
         return np.linalg.norm(np.einsum("bij,bj->bi", self.constraint_matrix(q), qdot), axis=1)
-
-
-def _pose_entries(group, g) -> list:
-    n = group.space_dim
-    out = [g[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        out += [g[i, n] for i in range(n)]
-    return out
 
 
 def simulate_batch(plant: ConstrainedPlant, law, q0, qdot0, times, *, rtol=1e-6, atol=1e-8,

@@ -7,7 +7,8 @@ from the reduced measurement; the fiber observer (the immersion of
 ``hbar`` from the fiber measurements, its model driven by the reduced estimate. One sample:
 
 1. predict ``hbar`` over the sample with the reduced model and the fiber rates together
-   (RK4, ``design.ekf_substeps``), from the reduced estimate and input of the previous sample:
+   (by the EKF's method, ``design.ekf_integrator`` in ``design.ekf_substeps`` steps), from
+   the reduced estimate and input of the previous sample:
    this is (4.13) with the time-varying ``T(r~)`` (derived, in its correct row-scaled form);
 2. correct ``hbar += L (y_fiber - C hbar)`` with the fiber measurements of this sample;
 3. the planar controller's step with the reduced measurement: its estimate and the input.
@@ -38,8 +39,10 @@ from lie_reduce.bridge import casadi_function, numeric_function
 from lie_reduce.check import as_spec
 from lie_reduce.design import cached
 from lie_reduce.design.cache import per_file
+from lie_reduce.design.observers import uniform_noise_variance
 from lie_reduce.design.reference import ReferenceController
 from lie_reduce.errors import SpecError
+from lie_reduce.integrators import integrate
 from lie_reduce.observers.immersion import derive_immersion
 from lie_reduce.observers.options import read_observer_options
 
@@ -129,7 +132,8 @@ class CoupledObserver:
         Z = list(im.symbols)
         rates = list(im.A * sp.Matrix(Z) + im.b)
         drift, field = self.design.system
-        step, substeps = self.design.options.step, self.design.options.ekf_substeps
+        opt = self.design.options
+        step, substeps, self.integrator = opt.step, opt.ekf_substeps, opt.ekf_integrator
         self.step_size = step
         joint = casadi_function("coupled_rates", list(drift) + rates, r + Z + [u], values)
         fieldf = casadi_function("coupled_field", list(field), r, values)
@@ -138,13 +142,8 @@ class CoupledObserver:
         def rhs(x):
             out = joint(casadi.vertcat(x, uu))
             return casadi.vertcat(out[:len(r)] + fieldf(x[:len(r)]) * uu, out[len(r):])
-        x, dt = casadi.vertcat(rq, hz), step / substeps
-        for _ in range(substeps):
-            k1 = rhs(x)
-            k2 = rhs(x + dt / 2 * k1)
-            k3 = rhs(x + dt / 2 * k2)
-            k4 = rhs(x + dt * k3)
-            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        # the EKF's integrator (design.ekf_integrator): reduced and fiber models step together
+        x = integrate(rhs, casadi.vertcat(rq, hz), step, substeps, self.integrator)
         self.predict_function = casadi.Function("fiber_predict", [rq, hz, uu], [x[len(r):]],
                                                 ["r", "hbar", "u"], ["hbar_next"])
         # the gains at the controller's target s = 0 (r*, u* with nu = 0)
@@ -163,12 +162,11 @@ class CoupledObserver:
                             f"the immersed fiber has {len(Z)} coordinates ({', '.join(im.names)})",
                             file=spec.file, field="observer.fiber_poles")
         self.L = fiber_gains(self.Phi, self.C, self.options.fiber_poles, step,
-                             self.design.options.noise ** 2 / 3, self.options.fiber_process_std)
+                             uniform_noise_variance(self.design.options.noise),
+                             self.options.fiber_process_std)
         # chart element at (r, h): the pose estimate, R row-major then p
         q = spec.chart.symbols()
-        g = spec.chart.element()
-        n = spec.group.space_dim
-        entries = [g[i, j] for i in range(n) for j in range(n)] + [g[i, n] for i in range(n)]
+        entries = spec.group.flatten(spec.chart.element())
         self.chart_pose = casadi_function("chart_pose", entries, list(q), values)
         self.chart_pose_np = numeric_function(entries, list(q), values)   # numpy twin
         self.r_index = [im.coordinates.index(c) for c in im.reduced]

@@ -56,6 +56,7 @@ __all__ = ["BevelFlip", "read_flip", "flip_memory", "flip_state_function", "FLIP
 
 FLIP_FIELDS = ("world", "body")
 _TOL = 1e-9          # residual of the verified identities (exact up to rounding)
+_ZERO_ENTRY = 1e-12  # an entry of a fitted map (D, M) below this is rounding: set to an exact 0
 _SAMPLES = 24        # random group elements per verification
 
 
@@ -118,11 +119,9 @@ def _expressions_function(spec, expressions):
     _g, symbols = spec.group.symbolic_element("sympy")
     f = numeric_function([e.to_sympy(env) for e in expressions], list(symbols.values()),
                          spec.parameter_values())
-    n = spec.group.space_dim
 
     def at(g):
-        g = np.asarray(g, dtype=float)
-        entries = list(g[:n, :n].ravel()) + ([*g[:n, n]] if spec.group.has_translation else [])
+        entries = spec.group.flatten(np.asarray(g, dtype=float))
         return np.atleast_1d(np.asarray(f(*entries), dtype=float)).ravel()
     return at
 
@@ -137,6 +136,7 @@ class _ChartMap:
         self.pose = casadi.Function("flip_pose", [q], [pose, casadi.jacobian(pose, q)])
         self.n_q, self.angular = n_q, np.array(angular, dtype=bool)
         self.dim = obs.spec.group.space_dim
+        self.group = obs.spec.group
         self.translation = obs.spec.group.has_translation
 
     def matrix(self, pose) -> np.ndarray:
@@ -149,8 +149,7 @@ class _ChartMap:
         return g
 
     def vector(self, g) -> np.ndarray:
-        n = self.dim
-        return np.concatenate([g[:n, :n].ravel(), g[:n, n] if self.translation else []])
+        return np.array(self.group.flatten(g), dtype=float)
 
     def target(self, L, Rt, q):
         pose, J = (np.asarray(v, dtype=float) for v in self.pose(q))
@@ -213,7 +212,7 @@ class _ChartMap:
                 if worst > 1e-7:
                     break
             if worst <= 1e-7:
-                D = np.where(np.abs(D) < 1e-12, 0.0, D)
+                D = np.where(np.abs(D) < _ZERO_ENTRY, 0.0, D)
                 return D, c, worst
         raise SpecError(f"{where}: F g G is not an affine map of the chart coordinates "
                         f"({', '.join(spec.chart.coordinates)}) on random samples; give a flip "
@@ -260,7 +259,7 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
                         f"of g (least-squares residual {m_res:.3g}); choose F so that the "
                         f"measured entries transform linearly", file=spec.file,
                         field="flip.world")
-    M = np.where(np.abs(M) < 1e-12, 0.0, M)
+    M = np.where(np.abs(M) < _ZERO_ENTRY, 0.0, M)
     angular = spec.chart.angular()
     chart = _ChartMap(observer, angular)
     D, c, c_res = chart.fit(F, G, rng, "flip", spec)
@@ -272,18 +271,18 @@ def read_flip(spec, observer=None, seed: int = 0) -> BevelFlip | None:
 
 def _check_structure(spec, obs, D, angular):
     r, h = obs.r_index, obs.h_index
-    if np.max(np.abs(D[np.ix_(r, h)]), initial=0.0) > 1e-9:
+    if np.max(np.abs(D[np.ix_(r, h)]), initial=0.0) > _TOL:
         raise SpecError("the flip mixes the fiber into the reduced coordinates "
                         f"({', '.join(obs.immersion.reduced)}): the planar controller's "
                         f"memory could not be carried over", file=spec.file, field="flip")
     for i in h:
         for j in h:
-            if j == i or not angular[j] or abs(D[i, j]) < 1e-9:
+            if j == i or not angular[j] or abs(D[i, j]) < _TOL:
                 continue
             raise SpecError(f"the flip makes {spec.chart.coordinates[i]} depend on the fiber "
                             f"angle {spec.chart.coordinates[j]}: not linear in the immersed "
                             f"fiber", file=spec.file, field="flip")
-        if angular[i] and abs(abs(D[i, i]) - 1) > 1e-9:
+        if angular[i] and abs(abs(D[i, i]) - 1) > _TOL:
             raise SpecError(f"the flip scales the angle {spec.chart.coordinates[i]} by "
                             f"{D[i, i]:.3g} (must be +-1)", file=spec.file, field="flip")
 

@@ -95,11 +95,7 @@ def measurement_in_chart(spec, expressions) -> tuple:
     env = spec.environment()
     g = spec.chart.element()
     _g, symbols = spec.group.symbolic_element("sympy")
-    n = spec.group.space_dim
-    entries = [g[i, j] for i in range(n) for j in range(n)]
-    if spec.group.has_translation:
-        entries += [g[i, n] for i in range(n)]
-    at_q = dict(zip(symbols.values(), entries))
+    at_q = dict(zip(symbols.values(), spec.group.flatten(g)))
     return tuple(sp.simplify(e.to_sympy(env).xreplace(at_q)) for e in expressions)
 
 

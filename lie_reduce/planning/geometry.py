@@ -16,9 +16,13 @@ import math
 import numpy as np
 from matplotlib.path import Path as PolygonPath
 
-__all__ = ["arc_points", "arc_end", "point_segment_distance", "Occupancy"]
+__all__ = ["arc_points", "arc_end", "point_segment_distance", "Occupancy", "LENGTH_SLACK"]
 
 MAX_CELLS = 4_000_000
+
+#: insertion lengths (mm) and their ratios to a step that agree to this are equal: a length of
+#: n steps, computed with rounding, is n steps (not n + 1) and still fits what remains
+LENGTH_SLACK = 1e-9
 
 
 def arc_end(y, z, alpha, curvature, length):

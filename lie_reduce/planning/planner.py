@@ -19,7 +19,7 @@ from scipy import ndimage
 
 from lie_reduce.errors import LieReduceError
 from lie_reduce.planning.cache import occupancy
-from lie_reduce.planning.geometry import arc_end
+from lie_reduce.planning.geometry import LENGTH_SLACK, arc_end
 from lie_reduce.planning.roadmap import roadmap
 from lie_reduce.planning.scenario import METHODS
 from lie_reduce.planning.shortest import search
@@ -66,7 +66,7 @@ def trace(state, segments, kappa, spacing=1.0):
     y, z, a = (float(v) for v in state)
     points = [np.array([[y, z]])]
     for b, length in segments:
-        n = max(1, int(math.ceil(length / spacing - 1e-9)))
+        n = max(1, int(math.ceil(length / spacing - LENGTH_SLACK)))
         s = np.linspace(0.0, length, n + 1)[1:]
         ys, zs, alphas = arc_end(y, z, a, b * kappa, s)
         points.append(np.column_stack([ys, zs]))

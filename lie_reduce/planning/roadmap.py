@@ -36,7 +36,7 @@ from scipy import sparse
 from scipy.spatial import cKDTree
 
 from lie_reduce.planning.cache import cached, occupancy
-from lie_reduce.planning.geometry import arc_end
+from lie_reduce.planning.geometry import LENGTH_SLACK, arc_end
 
 __all__ = ["Roadmap", "roadmap"]
 
@@ -73,7 +73,7 @@ class Roadmap:
         self.sc = sc
         self.occupancy = occupancy(sc)
         self.step = sc.replan_every
-        self.horizon = max(1, int(math.ceil(sc.max_length / self.step - 1e-9)))
+        self.horizon = max(1, int(math.ceil(sc.max_length / self.step - LENGTH_SLACK)))
         self.count = max(2, int(math.ceil(self.step)) + 1)   # arc samples at most 1 mm apart
         rng = np.random.default_rng(sc.seed)
         self.nodes = self._sample_nodes(rng, sc.nodes)
@@ -224,7 +224,7 @@ class Roadmap:
     # -- queries --------------------------------------------------------------
     def _steps_left(self, travelled):
         remaining = self.sc.max_length - travelled
-        return max(0, int(math.ceil(remaining / self.step - 1e-9))), remaining
+        return max(0, int(math.ceil(remaining / self.step - LENGTH_SLACK))), remaining
 
     def q_values(self, state, travelled=0.0):
         """Estimated success probability of each bevel (+1, -1) for the next interval from

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from lie_reduce.planning.geometry import arc_end
+from lie_reduce.planning.geometry import LENGTH_SLACK, arc_end
 
 __all__ = ["search", "MAX_EXPANSIONS"]
 
@@ -86,12 +86,12 @@ def search(sc, occupancy, state, bevel, remaining, guided=True):
             flip = sc.flip_cost if new_b != b else 0.0
             dist = np.hypot(pts[:first_hit, 0] - cy, pts[:first_hit, 1] - cz)
             best = int(np.argmin(dist))
-            if dist[best] <= radius and best > 0 and length + s[best] <= remaining + 1e-9:
+            if dist[best] <= radius and best > 0 and length + s[best] <= remaining + LENGTH_SLACK:
                 goal = _add(parents, bevels, lengths, positions, headings, node, new_b,
                             float(s[best]), tuple(pts[best]), h)
                 heapq.heappush(heap, (cost + flip + s[best], cost + flip + s[best],
                                       length + s[best], goal, True))
-            if first_hit < count or length + step > remaining + 1e-9:
+            if first_hit < count or length + step > remaining + LENGTH_SLACK:
                 continue
             end = pts[-1]
             child = _add(parents, bevels, lengths, positions, headings, node, new_b, step,

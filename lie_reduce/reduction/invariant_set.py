@@ -18,7 +18,8 @@ import sympy as sp
 from lie_reduce.bridge import numeric_function
 from lie_reduce.reduction.base_space import BaseSpace
 
-STABILITY_TOL = 1e-9
+STABILITY_TOL = 1e-9    # an eigenvalue's real part beyond +-this decides (in)stability
+NULL_SPACE_TOL = 1e-12  # singular values above this span the row space (null_columns)
 RESIDUAL_TOL = 1e-9     # a numeric point is on a set when each scaled equation is below this
 RANK_TOL = 1e-8         # singular values below this times the largest one count as zero
 SET_STARTS = 40         # random starts of the Gauss-Newton search for real points of a set
@@ -362,7 +363,7 @@ def tangent_basis(base: BaseSpace, subs: dict) -> np.ndarray:
 
 def null_columns(grads: np.ndarray, n: int) -> np.ndarray:
     _u, s, vt = np.linalg.svd(grads.reshape(-1, n))
-    return vt[np.sum(s > 1e-12):].T
+    return vt[np.sum(s > NULL_SPACE_TOL):].T
 
 
 def classify(point, closed, base, values, phi_B) -> Equilibrium:

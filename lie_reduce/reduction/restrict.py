@@ -28,11 +28,7 @@ __all__ = ["on_section", "section_values"]
 def section_values(element, group) -> dict:
     """group symbol -> entry of the section s(r) (R row-major, then p)."""
     symbols, _g = group_symbols(group)
-    n = group.space_dim
-    values = [element[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        values += [element[i, n] for i in range(n)]
-    return dict(zip(symbols, values))
+    return dict(zip(symbols, group.flatten(element)))
 
 
 def _tidy_arguments(expr):

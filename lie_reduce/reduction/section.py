@@ -292,11 +292,10 @@ def _residual_free(residuals, group, base, samples: int = 6, seed: int = 5) -> b
     pi = sp.lambdify(symbols, [e.xreplace(values) for e in base.projection], "numpy")
     f = sp.lambdify(base.coordinates, [e.xreplace(values) for e in exprs], "numpy")
     rng = np.random.default_rng(seed)
-    n = group.space_dim
     worst = 0.0
     for _ in range(samples):
         g = group.sample(rng)
-        flat = list(g[:n, :n].ravel()) + (list(g[:n, n]) if group.has_translation else [])
+        flat = group.flatten(g)
         with np.errstate(all="ignore"):
             value = np.abs(np.asarray(f(*pi(*flat)), dtype=float))
         if np.all(np.isfinite(value)):

@@ -47,10 +47,7 @@ def _velocity(group, twist: tuple, side: str) -> tuple:
     symbols, g = group_symbols(group)
     X = sp.Matrix(group.hat(sp.Matrix(twist)))
     field = X * g if side == "right" else g * X
-    n = group.space_dim
-    rates = [field[i, j] for i in range(n) for j in range(n)]
-    if group.has_translation:
-        rates += [field[i, n] for i in range(n)]
+    rates = group.flatten(field)     # d/dt of the entries, in the order of the symbols
     return tuple((s, v) for s, v in zip(symbols, rates) if v != 0)
 
 
@@ -281,16 +278,12 @@ def finite_invariance_error(phi, group, subgroup: Subgroup, values: dict, sample
     f = numeric_function([phi], symbols, values)
     basis = [numeric_function(list(b), [], values)() for b in subgroup.basis]
     rng = np.random.default_rng(seed)
-    n = group.space_dim
     worst = 0.0
     for _ in range(samples):
         g = group.sample(rng)
         eta = sum((c * b for c, b in zip(rng.normal(size=len(basis)), basis)),
                   np.zeros(group.tangent_dim))
         h = group.exp(eta)
-
-        def entries(m):
-            return list(m[:n, :n].ravel()) + (list(m[:n, n]) if group.has_translation else [])
-        before, after = f(*entries(g))[0], f(*entries(group.compose(h, g)))[0]
+        before, after = f(*group.flatten(g))[0], f(*group.flatten(group.compose(h, g)))[0]
         worst = max(worst, abs(after - before) / (1 + abs(before)))
     return float(worst)

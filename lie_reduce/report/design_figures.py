@@ -130,12 +130,6 @@ def closed_loop_figure(reduction, spec, horizon: float | None = None, start=None
     proj = numeric_function(list(reduction.base.projection), symbols, values)
     phi = numeric_function([spec.task_sympy()], symbols, values)
     n = G.space_dim
-
-    def flat(g):
-        out = [g[i, j] for i in range(n) for j in range(n)]
-        if G.has_translation:
-            out += [g[i, n] for i in range(n)]
-        return out
     if horizon is None:
         rates = [abs(ev[0]) for e in ctrl.to_json().get("equilibria", [])
                  if e["stability"] == "stable" for ev in e.get("eigenvalues", []) if ev[0] < 0]
@@ -153,7 +147,7 @@ def closed_loop_figure(reduction, spec, horizon: float | None = None, start=None
 
     def rhs(_t, y):
         g = y.reshape(shape)
-        u = law(*proj(*flat(g)))
+        u = law(*proj(*G.flatten(g)))
         X = X0 + sum(ui * Xk for ui, Xk in zip(u, Xi))
         return (g @ X).ravel()
     t = np.linspace(0, horizon, 600)
@@ -162,7 +156,7 @@ def closed_loop_figure(reduction, spec, horizon: float | None = None, start=None
     if not sol.success:
         return None
     gs = sol.y.T.reshape(-1, *shape)
-    phis = np.array([float(phi(*flat(g))[0]) for g in gs])
+    phis = np.array([float(phi(*G.flatten(g))[0]) for g in gs])
     fig, (ax, ax2) = new_figure(1, 2, width=8.4, height=3.6)
     ax.semilogy(sol.t, np.maximum(phis, 1e-16))
     ax.set_xlabel("insertion (mm)" if spec.insertion_input else "time")

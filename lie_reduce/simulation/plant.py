@@ -34,7 +34,7 @@ def start_pose(x0: float, pitch: float, roll: float) -> np.ndarray:
 
 
 def pose_vector(g: np.ndarray) -> np.ndarray:
-    return np.concatenate([g[:3, :3].ravel(), g[:3, 3]])
+    return np.array(SE3.flatten(g), dtype=float)
 
 
 def pose_matrix(v) -> np.ndarray:
@@ -56,7 +56,6 @@ def casadi_step(name: str = "lr_sim_plant") -> casadi.Function:
         G[i, 3] = g[9 + i]
     E = SE3.exp(twist(kappa, u, step_length))
     N = casadi.mtimes(G, E)
-    out = casadi.vertcat(*[N[i, j] for i in range(3) for j in range(3)],
-                         *[N[i, 3] for i in range(3)])
+    out = casadi.vertcat(*SE3.flatten(N))
     return casadi.Function(name, [g, u, kappa, step_length], [out], ["g", "u", "kappa", "h"],
                            ["g_next"])

@@ -32,6 +32,7 @@ from lie_reduce.codegen.observer import compiled_observer
 from lie_reduce.errors import SpecError, reject_unknown
 from lie_reduce.observers.coupled import coupled_observer
 from lie_reduce.observers.system import SampledSystem, counter_uniform
+from lie_reduce.simulation.plant import pose_vector
 from lie_reduce.spec import constant
 from lie_reduce.studies.observer_figures import figure_asymptotic
 
@@ -114,7 +115,7 @@ def closed_loop(controller, system, chart, g0_pose, q0, offset, length, noise, s
     inputs = np.empty(length)
     q, flags = np.array(q0, dtype=float), 0
     for k in range(length + 1):
-        vec = np.concatenate([g[:3, :3].ravel(), g[:3, 3]])
+        vec = pose_vector(g)
         guess = q if k < 2 else 2 * truth[k - 1] - truth[k - 2]    # extrapolated: fewer steps
         q = chart(vec, guess)
         truth[k] = q

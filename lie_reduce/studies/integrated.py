@@ -44,6 +44,7 @@ from lie_reduce.observers.coupled import coupled_observer
 from lie_reduce.observers.flip import measurement_function, read_flip
 from lie_reduce.observers.system import SampledSystem
 from lie_reduce.planning import PlanError, plan, read_scenario
+from lie_reduce.planning.geometry import LENGTH_SLACK
 from lie_reduce.planning.plots import plot_plan, save_plan_figure
 from lie_reduce.plotting import pyplot
 from lie_reduce.simulation.flip_loop import flip_angle, insert
@@ -212,7 +213,7 @@ class _Context:
         coords = obs.immersion.coordinates
         self.index = {c: coords.index(c) for c in coords}
         self.kappa = self.scenario.kappa
-        self.samples = int(math.floor(self.scenario.max_length / self.step + 1e-9))
+        self.samples = int(math.floor(self.scenario.max_length / self.step + LENGTH_SLACK))
         self.initial_plan = plan(self.scenario, method=self.method)
         self.controller = compiled_observer(obs) if kind == "integrated" else None
 
