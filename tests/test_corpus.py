@@ -67,15 +67,10 @@ CHECKS = ("algebra", "invariance", "rank", "section", "task")
 #:   "se3_cylinder_x": {"*": "reduce does not finish (> 120 s) ..."}
 XFAIL: dict = {}
 
-#: specs not run by default, to keep this module near 60 s CPU (the reduction's time at the
-#: last run; the other specs take 0.2-7 s CPU each); LIE_REDUCE_SLOW=1 runs them
-SLOW: dict = {
-    "se3_line_follow": "reduce takes ~10 s CPU (15 s wall)",
-    "se3_needle_sphere_centre_param": "reduce takes ~9 s CPU (it hung, > 120 s, earlier today, "
-                                      "in base_space.find_constraints)",
-    "se3_cylinder_x": "reduce takes ~15 s (it hung, > 120 s, earlier today, in "
-                      "express_in_base and then in controller._lasalle_polynomials)",
-}
+#: specs not run by default, to keep this module near 60 s CPU; LIE_REDUCE_SLOW=1 runs them.
+#: Empty since 2026-12-18: the three that were here (se3_line_follow, se3_cylinder_x,
+#: se3_needle_sphere_centre_param, 10-15 s each) now reduce in 5-7 s and run by default
+SLOW: dict = {}
 
 
 def _params(check: str) -> list:

@@ -62,19 +62,14 @@ OWN = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 #: SLOW specs and apply with LIE_REDUCE_SLOW=1 (measured in that mode, limit 120 s).
 XFAIL: dict = {
     "se3_line_follow": {
-        "*": "the moved reduction does not finish in 120 s (nor in 200 s in a separate run; the "
-             "original: ~10 s CPU)"},
-    "so3_full_attitude": {
-        "*": "the moved reduction does not finish in 120 s (nor in 200 s in a separate run; the "
-             "original: ~7-19 s CPU)"},
+        "time": "the moved reduction finishes (within 120 s) but takes more than 10 x the "
+                "original's CPU + 5 s (LIE_REDUCE_SLOW=1 run of 2026-12-18)"},
     "se3_needle_plane_tilted": {
         "*": "the moved reduction does not finish in 120 s (170 s wall, 124 s CPU in a separate "
              "run; the original: ~1 s)"},
     "se3_cylinder_x": {
-        "*": "the moved reduction does not finish in 120 s (the original: ~15 s)"},
-    "se3_needle_sphere_centre_param": {
-        "*": "the moved reduction does not finish in 120 s (216 s wall in a separate run; the "
-             "original: ~9 s)"},
+        "time": "the moved reduction finishes (within 120 s) but takes more than 10 x the "
+                "original's CPU + 5 s (LIE_REDUCE_SLOW=1 run of 2026-12-18)"},
     "se3_line_param": {
         "*": "the moved spec does not reduce (after ~65 s CPU): PolynomialError: "
              "sqrt(-24*_atom0_...*_atom1_... + 7*_atom1_...**2 + 9) contains an element of the "
@@ -85,24 +80,22 @@ XFAIL: dict = {
 #: reductions together take long (CPU seconds, original + moved, at the last
 #: LIE_REDUCE_SLOW=1 run); ``LIE_REDUCE_SLOW=1`` runs them (and their ``XFAIL`` entries apply)
 SLOW: dict = {
-    "needle_observer": "2.1 s + 5.1 s",
-    "needle_obstacles": "1.2 s + 3.2 s",
-    "needle_planar": "1.3 s + 3.1 s",
-    "needle_robust": "1.3 s + 3.3 s",
-    "se2_line_angle": "1.3 s + 3.6 s",
-    "se2_line_param_offset": "1.4 s + 4.1 s",
-    "se2_line_slope": "1.3 s + 3.1 s",
-    "se3_attitude_altitude": "1.7 s + 7.8 s",
-    "se3_helix_follow": "2.7 s + 5.3 s",
-    "se3_sphere_norm": "5.4 s + 6.9 s",
-    "so3_axis_param": "1.1 s + 3.6 s",
-    "so3_point_axis": "0.8 s + 3.5 s",
-    "se3_line_follow": "~10 s + the moved one does not finish in 120 s",
+    "needle_observer": "3.2 s + 4.1 s",
+    "needle_obstacles": "1.6 s + 3.5 s",
+    "needle_planar": "1.3 s + 4.2 s",
+    "needle_robust": "1.2 s + 3.3 s",
+    "se2_line_angle": "1.3 s + 2.8 s",
+    "se2_line_param_offset": "1.8 s + 5.4 s",
+    "se2_line_slope": "2.4 s + 5.3 s",
+    "se3_attitude_altitude": "1.5 s + 5.9 s",
+    "se3_helix_follow": "2.2 s + 5.3 s",
+    "se3_sphere_norm": "1.8 s + 2.9 s",
+    "so3_axis_param": "1.1 s + 2.7 s",
+    "se3_line_follow": "~5 s + more than 10 x that for the moved one",
     "se3_needle_plane_tilted": "~1 s + the moved one does not finish in 120 s",
-    "so3_full_attitude": "~10 s + the moved one does not finish in 120 s",
-    "se3_line_param": "~5 s + ~65 s (then the moved one raises)",
-    "se3_cylinder_x": "~15 s + the moved one does not finish in 120 s",
-    "se3_needle_sphere_centre_param": "~9 s + the moved one does not finish in 120 s",
+    "se3_line_param": "~4 s + ~65 s (then the moved one raises)",
+    "se3_cylinder_x": "~7 s + more than 10 x that for the moved one",
+    "se3_needle_sphere_centre_param": "6.3 s + 19.4 s",
 }
 
 
