@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import flint
 import sympy as sp
 
-from lie_reduce.reduction._exact import _is_opaque, generic_value, rank, rational_points
+from lie_reduce.reduction._exact import generic_value, rank
+from lie_reduce.reduction.on_group import _is_opaque, rational_points
 
 
 @dataclass(frozen=True)

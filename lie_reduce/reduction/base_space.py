@@ -15,8 +15,8 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction._exact import (group_symbols, nullspace, rank, sparse_nullspace,
-                                         vanishes_on_group)
+from lie_reduce.reduction._exact import nullspace, rank, sparse_nullspace
+from lie_reduce.reduction.on_group import group_symbols, vanishes_on_group
 from lie_reduce.reduction.parameters import (atoms_symbols, parameter_atoms,
                                              parameter_relations, plain_atoms)
 from lie_reduce.reduction._sampled import (PRIME, SMALL_PRIME, SamplePoints, array_rank,

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import flint
 import sympy as sp
 
-from lie_reduce.reduction._exact import _is_opaque, solve_linear, vanishes_on_group
-from lie_reduce.reduction._exact import generic_value
+from lie_reduce.reduction._exact import generic_value, solve_linear
+from lie_reduce.reduction.on_group import _is_opaque, vanishes_on_group
 from lie_reduce.reduction._sampled import PRIME, SamplePoints, modular_values
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.restrict import on_section

@@ -36,7 +36,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import group_symbols, nullspace
+from lie_reduce.reduction._exact import nullspace
+from lie_reduce.reduction.on_group import group_symbols
 from lie_reduce.reduction.parameters import simplify_coefficients, simplify_parameters
 from lie_reduce.reduction.restrict import section_values
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from lie_reduce.reduction._exact import group_symbols
+from lie_reduce.reduction.on_group import group_symbols
 
 __all__ = ["on_section", "section_values"]
 

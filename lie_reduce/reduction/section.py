@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from lie_reduce.reduction._exact import generic_value, group_symbols
+from lie_reduce.reduction._exact import generic_value
+from lie_reduce.reduction.on_group import group_symbols
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.parameters import parameter_atoms, plain_atoms
 from lie_reduce.reduction.dynamics import ReducedSystem

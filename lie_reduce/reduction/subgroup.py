@@ -16,8 +16,8 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.bridge import numeric_function
-from lie_reduce.reduction._exact import (group_symbols, normalise_vector, nullspace,
-                                         rational_points, row_basis, vanishes_on_group)
+from lie_reduce.reduction._exact import normalise_vector, nullspace, row_basis
+from lie_reduce.reduction.on_group import group_symbols, rational_points, vanishes_on_group
 from lie_reduce.reduction.parameters import simplify_parameters
 
 
