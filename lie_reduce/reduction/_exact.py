@@ -12,7 +12,7 @@ import sympy as sp
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from lie_reduce.reduction.on_group import _is_opaque
+from lie_reduce.reduction.on_group import is_opaque
 
 def _domain_matrix(matrix, field: bool = True):
     """``(DomainMatrix over a field, back-substitution)`` for exact elimination (over the
@@ -32,7 +32,7 @@ def _domain_matrix(matrix, field: bool = True):
         return DomainMatrix(rows, matrix.shape, QQ), {}
     opaque = set()
     for entry in matrix:
-        opaque |= {x for x in sp.preorder_traversal(entry) if _is_opaque(x)}
+        opaque |= {x for x in sp.preorder_traversal(entry) if is_opaque(x)}
     replace = {x: sp.Dummy(f"a{i}") for i, x in enumerate(sorted(opaque, key=sp.default_sort_key))}
     dm = DomainMatrix.from_Matrix(matrix.xreplace(replace) if replace else matrix)
     back = {v: k for k, v in replace.items()}
@@ -83,8 +83,18 @@ def _rational_nullspace(matrix: sp.Matrix) -> list:
     return out
 
 
-#: a Mersenne prime: ranks and reduced row echelon forms of generic specialisations
-_PRIME = 2 ** 61 - 1
+#: a Mersenne prime: ranks and reduced row echelon forms of sampled values and of generic
+#: specialisations, modulo p (python-flint's nmod_mat)
+PRIME = 2 ** 61 - 1
+
+
+def modular_values(values: list, prime: int = PRIME) -> list:
+    """Rational values as residues modulo ``prime``."""
+    out = []
+    for x in values:
+        x = sp.Rational(x)
+        out.append(int(x.p) % prime * pow(int(x.q), -1, prime) % prime)
+    return out
 
 
 def generic_value(x) -> sp.Rational:
@@ -98,12 +108,11 @@ def _generic_residues(matrix: sp.Matrix):
     """The matrix with its parameters and opaque functions of them at generic values,
     modulo a prime (a flint ``nmod_mat``); None when those values do not give rationals."""
     atoms = {x for entry in matrix for x in sp.preorder_traversal(entry)
-             if x.free_symbols and (x.is_Symbol or _is_opaque(x))}
+             if x.free_symbols and (x.is_Symbol or is_opaque(x))}
     generic = matrix.xreplace({x: generic_value(x) for x in atoms})
     if not all(x.is_Rational for x in generic):
         return None
-    entries = [int(x.p) % _PRIME * pow(int(x.q), -1, _PRIME) % _PRIME for x in generic]
-    return flint.nmod_mat(matrix.rows, matrix.cols, entries, _PRIME)
+    return flint.nmod_mat(matrix.rows, matrix.cols, modular_values(list(generic)), PRIME)
 
 
 def _nullspace_by_structure(matrix: sp.Matrix):
@@ -241,10 +250,11 @@ def _independent_monomial(m) -> bool:
 def _solve_split(matrix: sp.Matrix, C: sp.Matrix, monos: list):
     """The solution of ``matrix x = C m`` (see :func:`solve_linear`), or None."""
     n, k = matrix.cols, C.cols
-    dm, back = _domain_matrix(sp.Matrix.hstack(matrix, C), field=False)
+    augmented = sp.Matrix.hstack(matrix, C)
+    dm, back = _domain_matrix(augmented, field=False)
     rows = list(range(matrix.rows))
     if matrix.rows > n and dm.domain not in (QQ, sp.ZZ):
-        rows = _generic_rows(sp.Matrix.hstack(matrix, C)) or rows
+        rows = _generic_rows(augmented) or rows
     X = _solve_columns(dm.extract(rows, list(range(n + k))), n)
     if X is None:
         return None
@@ -262,11 +272,11 @@ def _split_by_monomials(rhs: sp.Matrix, matrix: sp.Matrix) -> tuple:
     """``(C, m)`` with ``rhs = C m``: m the distinct monomials (any powers, as products) of
     the symbols and opaque functions that ``matrix`` does not contain, C free of them."""
     inside = matrix.free_symbols | {x for e in matrix for x in sp.preorder_traversal(e)
-                                    if _is_opaque(x)}
+                                    if is_opaque(x)}
     # radicals of numbers too (sqrt(898) from a norm at a sample point): each is a column
     # over QQ instead of a generator of the field the elimination runs in
     opaque = sorted({x for e in rhs for x in sp.preorder_traversal(e)
-                     if _is_opaque(x) and x not in inside}, key=sp.default_sort_key)
+                     if is_opaque(x) and x not in inside}, key=sp.default_sort_key)
     replace = {x: sp.Dummy(f"a{i}") for i, x in enumerate(opaque)}
     entries = [e.xreplace(replace) for e in rhs]
     gens = sorted(set().union(set(), *(e.free_symbols for e in entries)) - inside,

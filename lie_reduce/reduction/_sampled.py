@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import flint
 import sympy as sp
 
-from lie_reduce.reduction._exact import generic_value, rank
-from lie_reduce.reduction.on_group import _is_opaque, rational_points
+from lie_reduce.reduction._exact import PRIME, generic_value, modular_values, rank
+from lie_reduce.reduction.on_group import is_opaque, rational_points
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class SamplePoints:
         """
         expr = sp.sympify(expr)
         opaque = {x: generic_value(x) for x in sp.preorder_traversal(expr)
-                  if _is_opaque(x) and x.free_symbols}
+                  if is_opaque(x) and x.free_symbols}
         if opaque:
             expr = expr.xreplace(opaque)
         return [expr.xreplace(pt) for pt in self.points]
@@ -78,19 +78,6 @@ def monomial_products(exprs: list, degree: int) -> list:
     for d in range(1, degree + 1):
         for combo in itertools.combinations_with_replacement(range(len(exprs)), d):
             out.append(sp.Mul(*[exprs[i] for i in combo]))
-    return out
-
-
-#: a Mersenne prime for exact ranks of sampled values modulo p (python-flint's nmod_mat)
-PRIME = 2 ** 61 - 1
-
-
-def modular_values(values: list, prime: int = PRIME) -> list:
-    """Rational sample values as residues modulo ``prime``."""
-    out = []
-    for x in values:
-        x = sp.Rational(x)
-        out.append(int(x.p) % prime * pow(int(x.q), -1, prime) % prime)
     return out
 
 

@@ -15,13 +15,12 @@ import numpy as np
 import sympy as sp
 
 from lie_reduce.errors import SpecError
-from lie_reduce.reduction._exact import nullspace, rank, sparse_nullspace
+from lie_reduce.reduction._exact import PRIME, modular_values, nullspace, rank, sparse_nullspace
 from lie_reduce.reduction.on_group import group_symbols, vanishes_on_group
 from lie_reduce.reduction.parameters import (atoms_symbols, parameter_atoms,
                                              parameter_relations, plain_atoms)
-from lie_reduce.reduction._sampled import (PRIME, SMALL_PRIME, SamplePoints, array_rank,
-                                           independent_subset, modular_rank, modular_values,
-                                           monomial_products)
+from lie_reduce.reduction._sampled import (SMALL_PRIME, SamplePoints, array_rank,
+                                           independent_subset, modular_rank, monomial_products)
 from lie_reduce.reduction.subgroup import (Subgroup, _velocity, left_derivative,
                                            right_derivative)
 

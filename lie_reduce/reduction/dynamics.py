@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import flint
 import sympy as sp
 
-from lie_reduce.reduction._exact import generic_value, solve_linear
-from lie_reduce.reduction.on_group import _is_opaque, vanishes_on_group
-from lie_reduce.reduction._sampled import PRIME, SamplePoints, modular_values
+from lie_reduce.reduction._exact import PRIME, generic_value, modular_values, solve_linear
+from lie_reduce.reduction.on_group import is_opaque, vanishes_on_group
+from lie_reduce.reduction._sampled import SamplePoints
 from lie_reduce.reduction.base_space import BaseSpace
 from lie_reduce.reduction.restrict import on_section
 from lie_reduce.reduction.subgroup import left_derivative
@@ -82,7 +82,7 @@ def _support(exponents, r_points, values):
     """Indices of the monomials of the particular solution (free ones zero), or None when no
     polynomial of these monomials fits; decided modulo PRIME at generic parameter values."""
     opaque = {x for e in [*values, *(v for rv in r_points for v in rv)]
-              for x in sp.preorder_traversal(e) if _is_opaque(x) and x.free_symbols}
+              for x in sp.preorder_traversal(e) if is_opaque(x) and x.free_symbols}
     free = set().union(*(sp.sympify(v).free_symbols for v in values),
                        *(sp.sympify(v).free_symbols for rv in r_points for v in rv))
     generic = {**{x: generic_value(x) for x in opaque}, **{p: generic_value(p) for p in free}}

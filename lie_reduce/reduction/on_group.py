@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-def _is_opaque(x) -> bool:
+def is_opaque(x) -> bool:
     """A non-rational building block (sqrt(rho**2 - 1/kappa**2), sin(a), ...)."""
     if isinstance(x, sp.Pow):
         return not x.exp.is_Integer
@@ -120,7 +120,7 @@ def vanishes_on_group(expr, group) -> bool | None:
         return True
     # opaque parameter expressions (sqrt(rho**2 - 1/kappa**2)) as plain symbols first: an
     # identity in independent symbols holds for every value, and expands much faster
-    opaque = {x for x in sp.preorder_traversal(expr) if _is_opaque(x) and x.free_symbols}
+    opaque = {x for x in sp.preorder_traversal(expr) if is_opaque(x) and x.free_symbols}
     if opaque:
         plain = expr.xreplace({x: sp.Dummy() for x in opaque})
         if vanishes_on_group(plain, group):
@@ -173,7 +173,7 @@ def vanishes_at_random_points(expr, group) -> bool | None:
     rng = random.Random(20261218)
     symbols, _g = group_symbols(group)
     group_set = set(symbols)
-    opaque = sorted({x for x in sp.preorder_traversal(expr) if _is_opaque(x)
+    opaque = sorted({x for x in sp.preorder_traversal(expr) if is_opaque(x)
                      and x.free_symbols and not x.free_symbols & group_set},
                     key=sp.default_sort_key)
     plain = expr.xreplace({x: sp.Dummy() for x in opaque}) if opaque else expr
